@@ -1,0 +1,1 @@
+"""Audio in: every producer of samples yields `Block`s the same way."""

@@ -1,0 +1,61 @@
+"""The JSON Schemas in shared-schema/, generated from the backend's pydantic models."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel
+
+from earshot.audio.session_model import SessionIndex
+
+JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
+
+_SCHEMA_MODELS: dict[str, tuple[type[BaseModel], str]] = {
+    "session.schema.json": (SessionIndex, "Earshot session bundle index (session.json)"),
+}
+
+
+def schema_documents() -> dict[str, dict[str, Any]]:
+    """Return each shared-schema file name mapped to its JSON Schema document."""
+    documents = {}
+    for file_name, (model, title) in _SCHEMA_MODELS.items():
+        schema = model.model_json_schema()
+        schema.pop("title", None)
+        documents[file_name] = {
+            "$schema": JSON_SCHEMA_DIALECT,
+            "$id": f"urn:earshot:shared-schema:{file_name}",
+            "title": title,
+            **schema,
+        }
+    return documents
+
+
+def write_schemas(directory: Path) -> list[Path]:
+    """Write every schema document into `directory` (created if missing); return the paths."""
+    directory.mkdir(parents=True, exist_ok=True)
+    written = []
+    for file_name, text in _schema_texts().items():
+        path = directory / file_name
+        path.write_text(text, encoding="utf-8")
+        written.append(path)
+    return written
+
+
+def stale_schemas(directory: Path) -> list[str]:
+    """Return the names of the schema files in `directory` that are missing or out of date."""
+    stale = []
+    for file_name, text in _schema_texts().items():
+        path = directory / file_name
+        if not path.is_file() or path.read_text(encoding="utf-8") != text:
+            stale.append(file_name)
+    return stale
+
+
+def _schema_texts() -> dict[str, str]:
+    """Each schema document as the exact text of its file: 2-space indent, final newline."""
+    return {
+        file_name: json.dumps(document, indent=2, ensure_ascii=False) + "\n"
+        for file_name, document in schema_documents().items()
+    }

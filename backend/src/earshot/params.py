@@ -1,0 +1,166 @@
+"""Every number a user may tune, with its unit, default, range and meaning.
+
+This one model is what the CLI's ``--set``, the REST API, the console's parameter panel
+and the victim export's ``parameters`` all show. A stage that needs a parameter takes
+the model (or the field) as an argument.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+WeightingName = Literal["phat", "phat-beta", "scot", "none"]
+
+
+def _unit(unit: str) -> dict[str, Any]:
+    return {"unit": unit}
+
+
+class Parameters(BaseModel):
+    """The tunable parameters of delay estimation and detection."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    frame_s: float = Field(
+        0.04,
+        ge=0.005,
+        le=0.5,
+        description="FFT frame length; frames overlap by half and are Hann-windowed.",
+        json_schema_extra=_unit("s"),
+    )
+    window_s: float = Field(
+        0.25,
+        ge=0.01,
+        le=10.0,
+        description="Analysis window: the frames inside it are averaged into one observation.",
+        json_schema_extra=_unit("s"),
+    )
+    weighting: WeightingName = Field(
+        "phat",
+        description="Cross-spectrum weighting: phat, phat-beta, scot or none.",
+        json_schema_extra=_unit(""),
+    )
+    phat_beta: float = Field(
+        0.7,
+        ge=0.0,
+        le=1.0,
+        description="Exponent of the PHAT-beta weighting (1 is PHAT, 0 is none).",
+        json_schema_extra=_unit(""),
+    )
+    band_low_hz: float = Field(
+        300.0,
+        ge=0.0,
+        le=24000.0,
+        description="Lower band edge: below it motor, fan and building rumble dominate.",
+        json_schema_extra=_unit("Hz"),
+    )
+    band_high_hz: float = Field(
+        5000.0,
+        ge=100.0,
+        le=96000.0,
+        description="Upper band edge: voices, knocking, whistles and beepers live below it.",
+        json_schema_extra=_unit("Hz"),
+    )
+    energy_threshold_dbfs: float = Field(
+        -60.0,
+        ge=-160.0,
+        le=0.0,
+        description="The paper's T: band energy a window needs before a source can be detected.",
+        json_schema_extra=_unit("dBFS"),
+    )
+    peak_significance_min: float = Field(
+        4.0,
+        ge=0.0,
+        le=100.0,
+        description="Smallest peak, in noise deviations of the correlation, that is a source.",
+        json_schema_extra=_unit("σ"),
+    )
+    max_sources: int = Field(
+        3,
+        ge=1,
+        le=8,
+        description="Most peaks (sources) reported per analysis window.",
+        json_schema_extra=_unit(""),
+    )
+    upsampling: int = Field(
+        16,
+        ge=1,
+        le=128,
+        description="Frequency-domain upsampling of the correlation before the sub-sample fit.",
+        json_schema_extra=_unit("×"),
+    )
+    sector_width_rad: float = Field(
+        math.radians(7.5),
+        ge=0.0,
+        le=math.pi / 2,
+        description="Neighbouring lag sectors are merged to about this width (0: one per lag).",
+        json_schema_extra=_unit("rad"),
+    )
+    focus_half_angle_rad: float = Field(
+        math.radians(60.0),
+        gt=0.0,
+        le=math.pi / 2,
+        description="Readings farther than this from the pair's broadside are too coarse to use.",
+        json_schema_extra=_unit("rad"),
+    )
+
+    @model_validator(mode="after")
+    def _band_is_ordered(self) -> Parameters:
+        if self.band_low_hz >= self.band_high_hz:
+            raise ValueError(
+                f"band_low_hz ({self.band_low_hz}) must be below band_high_hz ({self.band_high_hz})"
+            )
+        if self.frame_s > self.window_s:
+            raise ValueError(f"frame_s ({self.frame_s}) must not exceed window_s ({self.window_s})")
+        return self
+
+
+class ParameterError(ValueError):
+    """A ``NAME=VALUE`` override that names no parameter or gives it a bad value."""
+
+
+def parameter_names() -> list[str]:
+    """Every parameter's name, in the model's order."""
+    return list(Parameters.model_fields)
+
+
+def describe_parameter(name: str) -> str:
+    """One line for a parameter: name, default, unit, range and meaning."""
+    field = Parameters.model_fields[name]
+    extra = field.json_schema_extra if isinstance(field.json_schema_extra, dict) else {}
+    bounds = [
+        f"{kind} {getattr(rule, kind)}"
+        for rule in field.metadata
+        for kind in ("ge", "gt", "le", "lt")
+        if getattr(rule, kind, None) is not None
+    ]
+    unit = f" {extra['unit']}" if extra.get("unit") else ""
+    limits = f" [{', '.join(bounds)}]" if bounds else ""
+    return f"{name} = {field.default!r}{unit}{limits}: {field.description}"
+
+
+def with_overrides(params: Parameters, assignments: list[str]) -> Parameters:
+    """Apply ``NAME=VALUE`` assignments; raise ParameterError saying what is valid."""
+    values: dict[str, Any] = params.model_dump()
+    for assignment in assignments:
+        name, sep, value = assignment.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise ParameterError(f"--set takes NAME=VALUE, got {assignment!r}")
+        if name not in values:
+            raise ParameterError(
+                f"unknown parameter {name!r}; valid names: {', '.join(parameter_names())}"
+            )
+        values[name] = value.strip()
+    try:
+        return Parameters.model_validate(values)
+    except ValidationError as error:
+        problems = []
+        for detail in error.errors():
+            name = str(detail["loc"][0]) if detail["loc"] else ""
+            valid = f" (valid: {describe_parameter(name)})" if name in values else ""
+            problems.append(f"{name or 'parameters'}: {detail['msg']}{valid}")
+        raise ParameterError("; ".join(problems)) from None

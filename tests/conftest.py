@@ -1,0 +1,17 @@
+"""Fixtures shared by every test: where the repository is, and the example bundle."""
+
+from pathlib import Path
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def repo_root() -> Path:
+    """The repository's top directory."""
+    return Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def example_bundle(repo_root: Path) -> Path:
+    """The spec's example session bundle, as copied into tests/fixtures (do not modify it)."""
+    return repo_root / "tests" / "fixtures" / "example-bundle"
