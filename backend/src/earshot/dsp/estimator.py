@@ -1,0 +1,130 @@
+"""The delay-estimation stage: blocks of stereo audio in, observations out."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+from earshot.audio.block import Block
+from earshot.dsp.gcc import weighted_spectrum
+from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import Peak, PeakFinder
+from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray, window_spectra
+from earshot.params import Parameters
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What one analysis window (or a whole recording) says about sound directions.
+
+    `t_s` is the robot-clock time of the middle of the audio it was computed from;
+    `evidence` the normalised correlation at every integer lag -K … K (the compact
+    record the map can be recomputed from); `peaks` the detected sources, strongest
+    first, empty when nothing passed the energy threshold and the score threshold.
+    """
+
+    t_s: float
+    duration_s: float
+    energy_dbfs: float
+    evidence: RealArray
+    peaks: tuple[Peak, ...]
+
+
+class DelayEstimator:
+    """GCC delay estimation for one microphone pair at one sample rate."""
+
+    def __init__(self, geometry: PairGeometry, params: Parameters) -> None:
+        """Prepare frame layout and peak search for this pair and these parameters."""
+        self.geometry = geometry
+        self.params = params
+        self.layout = FrameLayout.for_rate(geometry.sample_rate_hz, params)
+        omega_rad = 2.0 * math.pi * self.layout.band_frequencies_hz / geometry.sample_rate_hz
+        self.peak_finder = PeakFinder(
+            omega_rad,
+            geometry.sample_rate_hz,
+            geometry.max_lag_samples,
+            params.upsampling,
+            params.max_sources,
+            params.peak_significance_min,
+        )
+
+    def observe(self, block: Block) -> list[Observation]:
+        """One observation per whole analysis window in the block (a partial tail is left)."""
+        self._check(block)
+        spectra = window_spectra(block.samples, self.layout)
+        weighted = weighted_spectrum(spectra, self.params)
+        evidence = self.peak_finder.evidence(weighted)
+        window_s = self.layout.window_frames / block.sample_rate_hz
+        observations = []
+        for w, energy_dbfs in enumerate(spectra.energy_dbfs):
+            peaks: tuple[Peak, ...] = ()
+            if energy_dbfs >= self.params.energy_threshold_dbfs:
+                peaks = self.peak_finder.find(weighted[w], np.abs(weighted[w]), evidence[w])
+            observations.append(
+                Observation(
+                    t_s=block.start_s + (w + 0.5) * window_s,
+                    duration_s=window_s,
+                    energy_dbfs=float(energy_dbfs),
+                    evidence=evidence[w],
+                    peaks=peaks,
+                )
+            )
+        return observations
+
+    def observe_recording(self, blocks: Iterable[Block]) -> Observation | None:
+        """One observation for a whole recording: what a robot that stops and listens says.
+
+        The weighted spectra of the windows whose energy passes the threshold are
+        averaged, and the peaks are sought in that average; `t_s` is the middle of the
+        audio, `energy_dbfs` the mean level of all its windows. None for no whole window.
+        """
+        bins = self.layout.band_bins.stop - self.layout.band_bins.start
+        weighted_sum: ComplexArray = np.zeros(bins, dtype=np.complex64)
+        magnitude_sum: RealArray = np.zeros(bins, dtype=np.float32)
+        loud, windows, mean_square_sum = 0, 0, 0.0
+        first_s, last_s = math.inf, -math.inf
+        for block in blocks:
+            self._check(block)
+            spectra = window_spectra(block.samples, self.layout)
+            if spectra.energy_dbfs.size == 0:
+                continue
+            weighted = weighted_spectrum(spectra, self.params)
+            passing = spectra.energy_dbfs >= self.params.energy_threshold_dbfs
+            weighted_sum += weighted[passing].sum(axis=0)
+            magnitude_sum += np.abs(weighted[passing]).sum(axis=0)
+            loud += int(passing.sum())
+            windows += spectra.energy_dbfs.size
+            mean_square_sum += float(np.sum(10.0 ** (spectra.energy_dbfs / 10.0)))
+            first_s = min(first_s, block.start_s)
+            last_s = max(
+                last_s,
+                block.start_s
+                + spectra.energy_dbfs.size * self.layout.window_frames / block.sample_rate_hz,
+            )
+        if windows == 0:
+            return None
+        weighted_mean: ComplexArray = (weighted_sum / max(loud, 1)).astype(np.complex64)
+        evidence = self.peak_finder.evidence(weighted_mean[np.newaxis])[0]
+        peaks: tuple[Peak, ...] = ()
+        if loud:
+            magnitude_mean: RealArray = (magnitude_sum / loud).astype(np.float32)
+            peaks = self.peak_finder.find(weighted_mean, magnitude_mean, evidence, loud)
+        return Observation(
+            t_s=(first_s + last_s) / 2,
+            duration_s=last_s - first_s,
+            energy_dbfs=10.0 * math.log10(max(mean_square_sum / windows, 1e-30)),
+            evidence=evidence,
+            peaks=peaks,
+        )
+
+    def _check(self, block: Block) -> None:
+        if block.channels != 2:
+            raise ValueError(f"a microphone pair needs 2 channels, the block has {block.channels}")
+        if block.sample_rate_hz != self.geometry.sample_rate_hz:
+            raise ValueError(
+                f"block at {block.sample_rate_hz:g} Hz, estimator built for "
+                f"{self.geometry.sample_rate_hz:g} Hz"
+            )

@@ -1,0 +1,82 @@
+"""Generalised cross-correlation: weightings of the cross spectrum, and lag evidence.
+
+The weightings (Knapp & Carter 1976) whiten the cross spectrum so that its inverse
+transform has a sharp peak at the delay:
+
+- ``phat``: 1/|G|, every bin votes with its phase only; the standard in reverberant rooms.
+- ``phat-beta``: 1/|G|^β, between PHAT (β = 1) and no weighting (β = 0); keeps some
+  of the spectrum's shape, which helps when only part of the band carries the source.
+- ``scot``: 1/√(S00·S11), the smoothed coherence transform.
+- ``none``: the plain cross-correlation.
+
+Every weighted spectrum is normalised so that the magnitudes of its bins sum to 1: the
+correlation of a perfect delay then peaks at exactly 1, whatever the weighting, and the
+peak height is a score in [0, 1].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import numpy.typing as npt
+
+from earshot.dsp.spectra import ComplexArray, RealArray, WindowSpectra
+from earshot.params import Parameters, WeightingName
+
+Weighting = Callable[[WindowSpectra, Parameters], RealArray]
+
+_TINY = np.float32(1e-20)
+
+
+def _phat(spectra: WindowSpectra, params: Parameters) -> RealArray:
+    weights: RealArray = np.reciprocal(np.maximum(np.abs(spectra.cross), _TINY))
+    return weights
+
+
+def _phat_beta(spectra: WindowSpectra, params: Parameters) -> RealArray:
+    weights: RealArray = np.maximum(np.abs(spectra.cross), _TINY) ** np.float32(-params.phat_beta)
+    return weights
+
+
+def _scot(spectra: WindowSpectra, params: Parameters) -> RealArray:
+    weights: RealArray = np.reciprocal(np.maximum(np.sqrt(spectra.power0 * spectra.power1), _TINY))
+    return weights
+
+
+def _none(spectra: WindowSpectra, params: Parameters) -> RealArray:
+    return np.ones(spectra.cross.shape, dtype=np.float32)
+
+
+WEIGHTINGS: dict[WeightingName, Weighting] = {
+    "phat": _phat,
+    "phat-beta": _phat_beta,
+    "scot": _scot,
+    "none": _none,
+}
+
+
+def weighted_spectrum(spectra: WindowSpectra, params: Parameters) -> ComplexArray:
+    """The cross spectrum of each window, weighted and normalised to unit total magnitude.
+
+    Returns (windows, band bins); a window with no energy at all stays zero.
+    """
+    weighted = spectra.cross * WEIGHTINGS[params.weighting](spectra, params)
+    total = np.sum(np.abs(weighted), axis=1, keepdims=True)
+    normalised: ComplexArray = (weighted / np.maximum(total, _TINY)).astype(np.complex64)
+    return normalised
+
+
+def steering(
+    omega_rad: npt.NDArray[np.float64], lags_samples: npt.NDArray[np.float64]
+) -> ComplexArray:
+    """exp(jωτ) for every band bin (rows) and lag (columns): correlation = Re(Φ @ steering)."""
+    phase = np.outer(omega_rad, lags_samples)
+    matrix: ComplexArray = np.exp(1j * phase).astype(np.complex64)
+    return matrix
+
+
+def correlation(weighted: ComplexArray, steering_matrix: ComplexArray) -> RealArray:
+    """The band-limited generalised cross-correlation at the steering matrix's lags."""
+    values: RealArray = (weighted @ steering_matrix).real.astype(np.float32)
+    return values

@@ -1,0 +1,112 @@
+"""The geometry of one microphone pair: lag ↔ angle, and the mirror zone of a lag.
+
+Conventions (robot frame, x forward, y left, angles counter-clockwise from +x):
+the pair's *axis* points from microphone 1 to microphone 0; the *broadside* is the axis
+turned by -90°, which for the usual layout (mic 0 on the left, mic 1 on the right) is the
+robot's forward direction. The lag is the arrival time at microphone 1 minus the arrival
+time at microphone 0, so a positive lag means the sound came from mic 0's side, and
+``angle from broadside = asin(lag · c / spacing)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+FloatArray = npt.NDArray[np.float64]
+MicPositions = tuple[tuple[float, float], tuple[float, float]]
+
+
+def wrap_angle_rad(angle_rad: float) -> float:
+    """Wrap an angle to (-π, π]."""
+    wrapped = math.remainder(angle_rad, math.tau)
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+@dataclass(frozen=True)
+class Zone:
+    """The two mirrored directions one lag allows, in the robot frame.
+
+    A two-microphone pair cannot tell a sound in front of it from its mirror image
+    behind it (about the pair's axis): every lag is a zone of two directions.
+    """
+
+    front_rad: float
+    back_rad: float
+
+
+@dataclass(frozen=True)
+class PairGeometry:
+    """A stereo pair as the delay estimator sees it."""
+
+    spacing_m: float
+    axis_rad: float
+    center_m: tuple[float, float]
+    sample_rate_hz: float
+    speed_of_sound_m_s: float
+
+    @classmethod
+    def from_mics(
+        cls, mics_m: MicPositions, sample_rate_hz: float, speed_of_sound_m_s: float
+    ) -> PairGeometry:
+        """Build the geometry from the two microphone positions in the robot frame."""
+        (x0, y0), (x1, y1) = mics_m
+        spacing_m = math.hypot(x0 - x1, y0 - y1)
+        if spacing_m <= 0.0:
+            raise ValueError("the two microphones must not stand at the same place")
+        if sample_rate_hz <= 0.0 or speed_of_sound_m_s <= 0.0:
+            raise ValueError("sample rate and speed of sound must be positive")
+        return cls(
+            spacing_m=spacing_m,
+            axis_rad=math.atan2(y0 - y1, x0 - x1),
+            center_m=((x0 + x1) / 2, (y0 + y1) / 2),
+            sample_rate_hz=sample_rate_hz,
+            speed_of_sound_m_s=speed_of_sound_m_s,
+        )
+
+    @property
+    def max_lag_samples(self) -> float:
+        """The paper's k = m·fs/c: the largest physically possible lag, in samples."""
+        return self.spacing_m * self.sample_rate_hz / self.speed_of_sound_m_s
+
+    @property
+    def max_integer_lag(self) -> int:
+        """The largest integer lag that a real delay can round to."""
+        return round(self.max_lag_samples)
+
+    @property
+    def lag_count(self) -> int:
+        """How many integer lags (and so native sectors) the pair distinguishes."""
+        return 2 * self.max_integer_lag + 1
+
+    @property
+    def broadside_rad(self) -> float:
+        """Direction of the pair's front broadside in the robot frame."""
+        return wrap_angle_rad(self.axis_rad - math.pi / 2)
+
+    def sine_of_lag(self, lag_samples: FloatArray) -> FloatArray:
+        """sin(angle from broadside) of each lag, clipped to the possible range [-1, 1]."""
+        return np.clip(np.asarray(lag_samples, dtype=np.float64) / self.max_lag_samples, -1, 1)
+
+    def angle_from_broadside_rad(self, lag_samples: float) -> float:
+        """asin(lag·c/spacing): the angle of arrival from the broadside, in [-π/2, π/2]."""
+        return math.asin(max(-1.0, min(1.0, lag_samples / self.max_lag_samples)))
+
+    def lag_samples_of_angle(self, angle_from_broadside_rad: float) -> float:
+        """The lag, in samples, of a far-field source at this angle from the broadside."""
+        return self.max_lag_samples * math.sin(angle_from_broadside_rad)
+
+    def zone(self, lag_samples: float) -> Zone:
+        """Both directions of arrival (robot frame) that this lag allows."""
+        theta = self.angle_from_broadside_rad(lag_samples)
+        return Zone(
+            front_rad=wrap_angle_rad(self.broadside_rad + theta),
+            back_rad=wrap_angle_rad(self.broadside_rad + math.pi - theta),
+        )
+
+    def lag_samples_of_direction(self, direction_rad: float) -> float:
+        """The lag a far-field source in this robot-frame direction produces."""
+        return self.max_lag_samples * math.cos(direction_rad - self.axis_rad)

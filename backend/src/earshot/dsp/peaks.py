@@ -1,0 +1,172 @@
+"""Peaks of the generalised cross-correlation: several sources, each to a sub-sample lag.
+
+The search runs over the integer lags of the physically possible range only. Each peak
+is refined by frequency-domain upsampling (the band-limited correlation evaluated
+exactly on a grid 1/U sample apart around the integer peak) followed by a parabolic fit
+on that fine grid: a parabola through three *integer* lags of a PHAT peak is biased by
+up to about 0.1 sample, one through points 1/U apart is not.
+
+Several sources are found one after the other, CLEAN-style: the found peak's whole
+response (main lobe and side lobes, modelled from the window's own weighted spectrum)
+is subtracted, and its main lobe is barred, before the next peak is sought.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from earshot.dsp.gcc import correlation, steering
+from earshot.dsp.spectra import ComplexArray, RealArray
+
+JOINT_REFINEMENT_PASSES = 3
+"""Passes of re-fitting each of several peaks with the others removed."""
+
+HANN_NOISE_BANDWIDTH_BINS = 1.5
+"""Equivalent noise bandwidth of the Hann window, in bins."""
+
+
+@dataclass(frozen=True)
+class Peak:
+    """One source's delay: the lag at mic 1 after mic 0, and its correlation score."""
+
+    lag_samples: float
+    lag_s: float
+    score: float
+
+
+class PeakFinder:
+    """Finds up to `max_sources` peaks within ±`max_lag_samples` of a weighted spectrum."""
+
+    def __init__(
+        self,
+        omega_rad: npt.NDArray[np.float64],
+        sample_rate_hz: float,
+        max_lag_samples: float,
+        upsampling: int,
+        max_sources: int,
+        significance_min: float,
+    ) -> None:
+        """Prepare the steering matrices for the band's bins (ω in radians per sample)."""
+        self.omega_rad = omega_rad
+        self.sample_rate_hz = sample_rate_hz
+        self.max_lag_samples = max_lag_samples
+        max_integer_lag = round(max_lag_samples)
+        self.lags = np.arange(-max_integer_lag, max_integer_lag + 1, dtype=np.float64)
+        self.integer_steering = steering(omega_rad, self.lags)
+        self.upsampling = upsampling
+        self._fine_offsets = np.arange(-upsampling, upsampling + 1) / upsampling
+        self._fine_steering = steering(omega_rad, self._fine_offsets)
+        self.max_sources = max_sources
+        self.significance_min = significance_min
+        self.main_lobe_half_width = _main_lobe_half_width(omega_rad)
+
+    def evidence(self, weighted: ComplexArray) -> RealArray:
+        """Correlation of each weighted spectrum (rows) at every integer lag."""
+        return correlation(weighted, self.integer_steering)
+
+    def find(
+        self,
+        weighted: ComplexArray,
+        magnitude: RealArray,
+        evidence: RealArray,
+        averaged_windows: int = 1,
+    ) -> tuple[Peak, ...]:
+        """The peaks of one window (or of an average of windows), strongest first.
+
+        `weighted` is the normalised weighted spectrum, `magnitude` its bins' magnitudes
+        (for one window |weighted|, for an average the mean of the windows'), which set
+        the noise floor, and `evidence` its correlation at the integer lags. A peak
+        counts when it stands `significance_min` noise deviations high (see
+        `noise_deviation`).
+        """
+        min_score = self.significance_min * noise_deviation(magnitude, averaged_windows)
+        residual = weighted.astype(np.complex64, copy=True)
+        current = evidence
+        barred = np.zeros(self.lags.shape, dtype=bool)
+        found: list[tuple[float, float]] = []
+        while len(found) < self.max_sources:
+            open_evidence = np.where(barred, -np.inf, current)
+            best = int(np.argmax(open_evidence))
+            if not open_evidence[best] >= min_score:
+                break
+            lag, score = self._refine(residual, float(self.lags[best]))
+            if score < min_score:
+                break
+            found.append((lag, score))
+            residual -= self._response(lag, score)
+            barred |= np.abs(self.lags - lag) < self.main_lobe_half_width
+            current = correlation(residual[np.newaxis], self.integer_steering)[0]
+        found = self._jointly_refined(weighted, found)
+        found.sort(key=lambda peak: -peak[1])
+        return tuple(Peak(lag, lag / self.sample_rate_hz, score) for lag, score in found)
+
+    def _jointly_refined(
+        self, weighted: ComplexArray, found: list[tuple[float, float]]
+    ) -> list[tuple[float, float]]:
+        """Re-fit each peak with the others' responses removed.
+
+        The greedy search finds the first peak while the others' side lobes still lean
+        on it; a few passes of re-fitting each peak alone take that bias out.
+        """
+        if len(found) < 2:
+            return found
+        for _ in range(JOINT_REFINEMENT_PASSES):
+            for i, (lag, _score) in enumerate(found):
+                alone = weighted - sum(
+                    (
+                        self._response(other_lag, other_score)
+                        for j, (other_lag, other_score) in enumerate(found)
+                        if j != i
+                    ),
+                    np.zeros_like(weighted),
+                )
+                found[i] = self._refine(alone, lag)
+        return found
+
+    def _response(self, lag: float, score: float) -> ComplexArray:
+        """The weighted spectrum of one whitened source at `lag` whose peak is `score`.
+
+        A whitened source has the same magnitude in every bin of the band, so its
+        correlation is the band's own kernel: main lobe and side lobes together.
+        """
+        response: ComplexArray = (
+            (score / self.omega_rad.size) * np.exp(-1j * self.omega_rad * lag)
+        ).astype(np.complex64)
+        return response
+
+    def _refine(self, residual: ComplexArray, near_lag: float) -> tuple[float, float]:
+        """Sub-sample lag and score of the correlation's peak within a sample of `near_lag`."""
+        shifted = residual * np.exp(1j * self.omega_rad * near_lag).astype(np.complex64)
+        fine = correlation(shifted[np.newaxis], self._fine_steering)[0]
+        j = int(np.argmax(fine))
+        offset = float(self._fine_offsets[j])
+        if 0 < j < fine.size - 1:
+            left, centre, right = (float(v) for v in fine[j - 1 : j + 2])
+            curvature = left - 2.0 * centre + right
+            if curvature < 0.0:
+                offset += 0.5 * (left - right) / curvature / self.upsampling
+        lag = float(np.clip(near_lag + offset, -self.max_lag_samples, self.max_lag_samples))
+        exact = residual @ np.exp(1j * self.omega_rad * lag)
+        return lag, float(exact.real)
+
+
+def noise_deviation(magnitude: RealArray, averaged_windows: int = 1) -> float:
+    """Standard deviation of the correlation when the bins' phases are pure noise.
+
+    Each bin adds |Φ_k|·cos(random phase): variance Σ|Φ_k|²/2, times the equivalent
+    noise bandwidth of the Hann window (1.5 bins: neighbouring bins are not
+    independent), divided by the number of independent windows averaged.
+    """
+    variance = HANN_NOISE_BANDWIDTH_BINS * float(np.sum(magnitude.astype(np.float64) ** 2)) / 2
+    return float(np.sqrt(variance / max(1, averaged_windows)))
+
+
+def _main_lobe_half_width(omega_rad: npt.NDArray[np.float64]) -> float:
+    """Lag of the first zero of a flat-spectrum band's correlation (its main lobe)."""
+    taus = np.arange(0.0, 64.0, 1.0 / 32.0)
+    kernel = np.cos(np.outer(taus, omega_rad)).sum(axis=1)
+    below = np.nonzero(kernel <= 0.0)[0]
+    return float(taus[below[0]]) if below.size else float(taus[-1])

@@ -1,0 +1,115 @@
+"""Cross-power spectra of a stereo pair, averaged over the frames of each analysis window."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+import numpy.typing as npt
+import scipy.fft
+import scipy.signal
+
+from earshot.params import Parameters
+
+ComplexArray = npt.NDArray[np.complex64]
+RealArray = npt.NDArray[np.float32]
+
+FULL_SCALE_SINE_POWER = 0.5
+"""Mean square of a full-scale sine: 0 dBFS by AES17."""
+
+
+@dataclass(frozen=True)
+class FrameLayout:
+    """How a sample rate and the parameters cut audio into windows and frames."""
+
+    sample_rate_hz: float
+    window_frames: int
+    frame_len: int
+    hop: int
+    frames_per_window: int
+    band_bins: slice
+
+    @classmethod
+    def for_rate(cls, sample_rate_hz: float, params: Parameters) -> FrameLayout:
+        """Window and frame sizes in samples, and the FFT bins inside the band."""
+        window_frames = max(1, round(params.window_s * sample_rate_hz))
+        frame_len = min(
+            scipy.fft.next_fast_len(max(8, round(params.frame_s * sample_rate_hz))), window_frames
+        )
+        hop = max(1, frame_len // 2)
+        frames_per_window = 1 + (window_frames - frame_len) // hop
+        resolution_hz = sample_rate_hz / frame_len
+        nyquist_bin = frame_len // 2
+        low = max(1, int(np.ceil(params.band_low_hz / resolution_hz)))
+        high = min(nyquist_bin - 1, int(np.floor(params.band_high_hz / resolution_hz)))
+        if high < low:
+            raise ValueError(
+                f"the band {params.band_low_hz:g}–{params.band_high_hz:g} Hz holds no FFT bin "
+                f"at {sample_rate_hz:g} Hz with {frame_len}-sample frames"
+            )
+        return cls(
+            sample_rate_hz, window_frames, frame_len, hop, frames_per_window, slice(low, high + 1)
+        )
+
+    @property
+    def band_frequencies_hz(self) -> npt.NDArray[np.float64]:
+        """Centre frequency of every bin in the band."""
+        bins = np.arange(self.band_bins.start, self.band_bins.stop)
+        return bins * (self.sample_rate_hz / self.frame_len)
+
+    def window_count(self, frames: int) -> int:
+        """How many whole analysis windows fit in this many samples."""
+        return frames // self.window_frames
+
+
+@dataclass(frozen=True)
+class WindowSpectra:
+    """Frame-averaged spectra of each analysis window, over the band's bins only.
+
+    `cross` is mean(X1 · conj(X0)): its phase is -ω·lag for a source whose sound reaches
+    microphone 1 `lag` samples after microphone 0. `power0`, `power1` are the mean
+    auto-spectra. `energy_dbfs` is the band's mean-square level of both channels.
+    """
+
+    cross: ComplexArray
+    power0: RealArray
+    power1: RealArray
+    energy_dbfs: npt.NDArray[np.float64]
+
+
+def frame_rffts(samples: RealArray, layout: FrameLayout) -> ComplexArray:
+    """Hann-windowed rFFTs of every frame of every whole window.
+
+    Takes samples shaped (2, frames) and returns (2, windows, frames_per_window, bins).
+    """
+    windows = layout.window_count(samples.shape[1])
+    whole = samples[:, : windows * layout.window_frames].reshape(2, windows, layout.window_frames)
+    frames = np.lib.stride_tricks.sliding_window_view(whole, layout.frame_len, axis=2)
+    frames = frames[:, :, :: layout.hop][:, :, : layout.frames_per_window]
+    taper = _hann(layout.frame_len)
+    spectra: ComplexArray = scipy.fft.rfft(frames * taper, axis=-1)
+    return spectra
+
+
+def window_spectra(samples: RealArray, layout: FrameLayout) -> WindowSpectra:
+    """Average the cross and auto spectra over the frames of each analysis window."""
+    spectra = frame_rffts(samples, layout)[..., layout.band_bins]
+    x0, x1 = spectra[0], spectra[1]
+    cross = np.mean(x1 * np.conj(x0), axis=1)
+    power0 = np.mean(x0.real**2 + x0.imag**2, axis=1)
+    power1 = np.mean(x1.real**2 + x1.imag**2, axis=1)
+    taper = _hann(layout.frame_len)
+    # One-sided periodogram → mean square of the band-limited signal (Parseval).
+    scale = 2.0 / (layout.frame_len * float(np.sum(taper.astype(np.float64) ** 2)))
+    mean_square = (
+        scale * 0.5 * (power0.sum(axis=1, dtype=np.float64) + power1.sum(axis=1, dtype=np.float64))
+    )
+    energy_dbfs = 10.0 * np.log10(np.maximum(mean_square, 1e-30) / FULL_SCALE_SINE_POWER)
+    return WindowSpectra(cross, power0, power1, energy_dbfs)
+
+
+@lru_cache(maxsize=8)
+def _hann(length: int) -> RealArray:
+    taper: RealArray = scipy.signal.get_window("hann", length, fftbins=True).astype(np.float32)
+    return taper

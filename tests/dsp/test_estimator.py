@@ -1,0 +1,181 @@
+import math
+
+import numpy as np
+import pytest
+
+from earshot.audio.block import Block
+from earshot.dsp.estimator import DelayEstimator
+from earshot.dsp.geometry import PairGeometry
+from earshot.params import Parameters
+from earshot.sim.freefield import fractional_delay
+
+RATE_HZ = 48000.0
+PAIR = PairGeometry.from_mics(((0.0, 0.10), (0.0, -0.10)), RATE_HZ, 343.0)
+WEIGHTINGS = ["phat", "phat-beta", "scot", "none"]
+
+
+def noise(seconds: float, seed: int) -> np.ndarray:
+    return np.random.default_rng(seed).standard_normal(int(seconds * RATE_HZ))
+
+
+def pair_block(
+    sources: list[tuple[np.ndarray, float]], snr_db: float = 60.0, seed: int = 0
+) -> Block:
+    """Mic 0 hears each source undelayed, mic 1 `lag` samples later, plus white noise."""
+    mic0 = sum(signal for signal, _ in sources)
+    mic1 = sum(fractional_delay(signal, lag) for signal, lag in sources)
+    rng = np.random.default_rng(seed + 1000)
+    noise_rms = math.sqrt(np.mean(mic0**2)) * 10 ** (-snr_db / 20)
+    channels = np.stack([mic0, mic1]) + noise_rms * rng.standard_normal((2, mic0.size))
+    return Block((0.05 * channels).astype(np.float32), RATE_HZ, 10.0)
+
+
+@pytest.mark.parametrize("band_high_hz", [5000.0, 20000.0])
+@pytest.mark.parametrize("weighting", WEIGHTINGS)
+@pytest.mark.parametrize("lag", [0.0, 0.25, -3.5, 7.37, -13.81, 19.5, 26.9])
+def test_exact_fractional_delay_recovered_within_0_05_sample(
+    weighting: str, lag: float, band_high_hz: float
+) -> None:
+    params = Parameters(weighting=weighting, band_high_hz=band_high_hz)  # type: ignore[arg-type]
+    estimator = DelayEstimator(PAIR, params)
+    observations = estimator.observe(pair_block([(noise(1.0, 1), lag)], snr_db=40.0))
+    assert len(observations) == 4
+    for observation in observations:
+        assert observation.peaks, observation
+        assert observation.peaks[0].lag_samples == pytest.approx(lag, abs=0.05)
+        assert observation.peaks[0].lag_s == pytest.approx(lag / RATE_HZ, abs=0.05 / RATE_HZ)
+        assert observation.peaks[0].score > 0.9
+
+
+def test_upsampling_removes_the_bias_of_a_plain_parabolic_fit() -> None:
+    # A wide-band PHAT peak is a narrow sinc: a parabola through integer lags is biased.
+    lags = np.linspace(0.05, 0.95, 10) + 4.0
+    errors = {}
+    for upsampling in (1, 16):
+        wide = Parameters(upsampling=upsampling, band_high_hz=20000.0)
+        estimator = DelayEstimator(PAIR, wide)
+        errors[upsampling] = max(
+            abs(
+                estimator.observe(pair_block([(noise(0.25, 2), lag)]))[0].peaks[0].lag_samples - lag
+            )
+            for lag in lags
+        )
+    assert errors[1] > 0.03
+    assert errors[16] < 0.005
+
+
+def test_search_is_capped_at_the_physical_range() -> None:
+    # A delay far beyond m·fs/c (e.g. an echo path) is not reported as a direction.
+    estimator = DelayEstimator(PAIR, Parameters())
+    observation = estimator.observe(pair_block([(noise(0.25, 3), 45.0)]))[0]
+    assert all(abs(p.lag_samples) <= PAIR.max_lag_samples for p in observation.peaks)
+    assert observation.evidence.shape == (57,)
+
+
+@pytest.mark.parametrize("weighting", WEIGHTINGS)
+def test_two_uncorrelated_sources_are_two_peaks(weighting: str) -> None:
+    estimator = DelayEstimator(PAIR, Parameters(weighting=weighting))  # type: ignore[arg-type]
+    truth = [-11.3, 8.6]
+    sources = [(noise(0.5, 10 + i), lag) for i, lag in enumerate(truth)]
+    for observation in estimator.observe(pair_block(sources)):
+        found = sorted(p.lag_samples for p in observation.peaks[:2])
+        assert found == pytest.approx(sorted(truth), abs=0.3)
+
+
+# PHAT keeps only each bin's phase, which is not linear in a mixture: with three
+# simultaneous sources its peaks lean up to about a sample towards each other. SCOT and
+# no weighting are linear and hit the delays.
+THREE_SOURCE_TOLERANCE = {"phat": 1.2, "phat-beta": 0.9, "scot": 0.45, "none": 0.5}
+
+
+@pytest.mark.parametrize("weighting", WEIGHTINGS)
+def test_three_uncorrelated_sources_are_three_peaks(weighting: str) -> None:
+    estimator = DelayEstimator(PAIR, Parameters(weighting=weighting))  # type: ignore[arg-type]
+    truth = [-20.2, -4.4, 12.7]
+    sources = [(noise(2.0, 20 + i), lag) for i, lag in enumerate(truth)]
+    for observation in estimator.observe(pair_block(sources)):
+        assert len(observation.peaks) == 3
+        found = sorted(p.lag_samples for p in observation.peaks)
+        assert found == pytest.approx(sorted(truth), abs=THREE_SOURCE_TOLERANCE[weighting])
+        assert all(0.25 < p.score < 0.9 for p in observation.peaks)
+
+
+def test_peaks_are_sorted_by_score() -> None:
+    estimator = DelayEstimator(PAIR, Parameters())
+    sources = [(noise(0.25, 30), -6.0), (0.5 * noise(0.25, 31), 15.0)]
+    peaks = estimator.observe(pair_block(sources))[0].peaks
+    assert [p.score for p in peaks] == sorted((p.score for p in peaks), reverse=True)
+    assert peaks[0].lag_samples == pytest.approx(-6.0, abs=0.3)
+
+
+def test_band_energy_of_a_full_scale_sine_is_0_dbfs() -> None:
+    t = np.arange(int(RATE_HZ * 0.5)) / RATE_HZ
+    for frequency_hz, expected_dbfs in ((1000.0, 0.0), (100.0, -math.inf)):
+        sine = np.sin(2 * np.pi * frequency_hz * t)
+        block = Block(np.stack([sine, sine]).astype(np.float32), RATE_HZ, 0.0)
+        energy = DelayEstimator(PAIR, Parameters()).observe(block)[0].energy_dbfs
+        if math.isinf(expected_dbfs):
+            assert energy < -40.0  # outside the 300–5000 Hz band
+        else:
+            assert energy == pytest.approx(expected_dbfs, abs=0.1)
+    half = Block((0.5 * np.stack([sine, sine])).astype(np.float32), RATE_HZ, 0.0)
+    assert DelayEstimator(PAIR, Parameters(band_low_hz=50.0)).observe(half)[
+        0
+    ].energy_dbfs == pytest.approx(-6.02, abs=0.1)
+
+
+def test_energy_threshold_empties_the_peaks() -> None:
+    block = pair_block([(noise(0.5, 40), 5.0)])
+    loud = DelayEstimator(PAIR, Parameters()).observe(block)
+    energy = loud[0].energy_dbfs
+    quiet = DelayEstimator(PAIR, Parameters(energy_threshold_dbfs=min(0.0, energy + 1.0)))
+    assert all(o.peaks for o in loud)
+    assert all(not o.peaks for o in quiet.observe(block))
+
+
+def test_uncorrelated_noise_yields_no_peaks_at_the_default_score() -> None:
+    rng = np.random.default_rng(50)
+    block = Block(
+        (0.05 * rng.standard_normal((2, int(RATE_HZ * 5)))).astype(np.float32), RATE_HZ, 0
+    )
+    observations = DelayEstimator(PAIR, Parameters()).observe(block)
+    assert len(observations) == 20
+    assert sum(bool(o.peaks) for o in observations) <= 2
+
+
+def test_window_times_are_their_middles_on_the_robot_clock() -> None:
+    observations = DelayEstimator(PAIR, Parameters()).observe(pair_block([(noise(1.1, 4), 1.0)]))
+    assert [o.t_s for o in observations] == pytest.approx([10.125, 10.375, 10.625, 10.875])
+    assert all(o.duration_s == pytest.approx(0.25) for o in observations)
+
+
+def test_recording_summary_finds_a_source_too_weak_for_single_windows() -> None:
+    block = pair_block([(noise(4.0, 5), -9.2)], snr_db=-14.0)
+    estimator = DelayEstimator(PAIR, Parameters())
+    windows = estimator.observe(block)
+    right = sum(bool(o.peaks) and abs(o.peaks[0].lag_samples + 9.2) < 0.5 for o in windows)
+    assert right < len(windows) // 2
+    summary = estimator.observe_recording([block])
+    assert summary is not None
+    assert summary.peaks[0].lag_samples == pytest.approx(-9.2, abs=0.3)
+    assert summary.t_s == pytest.approx(12.0)
+    assert summary.duration_s == pytest.approx(4.0)
+
+
+def test_recording_summary_of_nothing_is_none() -> None:
+    short = Block(np.zeros((2, 100), dtype=np.float32), RATE_HZ, 0.0)
+    assert DelayEstimator(PAIR, Parameters()).observe_recording([short]) is None
+
+
+def test_wrong_channel_count_or_rate_is_refused() -> None:
+    estimator = DelayEstimator(PAIR, Parameters())
+    with pytest.raises(ValueError, match="2 channels"):
+        estimator.observe(Block(np.zeros((3, 24000), dtype=np.float32), RATE_HZ, 0.0))
+    with pytest.raises(ValueError, match="44100 Hz"):
+        estimator.observe(Block(np.zeros((2, 24000), dtype=np.float32), 44100.0, 0.0))
+
+
+def test_band_without_bins_is_refused() -> None:
+    low_rate = PairGeometry.from_mics(((0.0, 0.1), (0.0, -0.1)), 8000.0, 343.0)
+    with pytest.raises(ValueError, match="holds no FFT bin"):
+        DelayEstimator(low_rate, Parameters(band_low_hz=4500.0, band_high_hz=6000.0))
