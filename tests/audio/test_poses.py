@@ -6,7 +6,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from earshot.poses import Pose, PoseTable, PoseTableError, read_pose_csv, wrap_angle_rad
+from earshot.angles import wrap_angle_rad
+from earshot.poses import Pose, PoseTable, PoseTableError, read_pose_csv
 
 HEADER = "t_s,x_m,y_m,yaw_rad\n"
 

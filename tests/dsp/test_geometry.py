@@ -5,7 +5,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from earshot.dsp.geometry import PairGeometry, wrap_angle_rad
+from earshot.angles import wrap_angle_rad
+from earshot.dsp.geometry import PairGeometry
 
 PAIR_20CM = ((0.0, 0.10), (0.0, -0.10))
 

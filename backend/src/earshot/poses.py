@@ -10,20 +10,11 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from earshot.angles import wrap_angle_rad
+
 Times = npt.NDArray[np.float64]
 
 POSE_CSV_HEADER = ("t_s", "x_m", "y_m", "yaw_rad")
-
-
-def wrap_angle_rad(angle_rad: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    """Return the angles wrapped into (-pi, pi], as a float64 array of the input's shape.
-
-    Angles already in that range come back unchanged, bit for bit.
-    """
-    angle_rad = np.asarray(angle_rad, dtype=np.float64)
-    wrapped = np.pi - np.mod(np.pi - angle_rad, 2.0 * np.pi)
-    wrapped = np.where(wrapped <= -np.pi, wrapped + 2.0 * np.pi, wrapped)
-    return np.where((angle_rad > -np.pi) & (angle_rad <= np.pi), angle_rad, wrapped)
 
 
 @dataclass(frozen=True)

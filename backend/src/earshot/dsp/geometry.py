@@ -16,14 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from earshot.angles import wrap_angle_rad
+
 FloatArray = npt.NDArray[np.float64]
 MicPositions = tuple[tuple[float, float], tuple[float, float]]
-
-
-def wrap_angle_rad(angle_rad: float) -> float:
-    """Wrap an angle to (-π, π]."""
-    wrapped = math.remainder(angle_rad, math.tau)
-    return math.pi if wrapped == -math.pi else wrapped
 
 
 @dataclass(frozen=True)
@@ -85,7 +81,7 @@ class PairGeometry:
     @property
     def broadside_rad(self) -> float:
         """Direction of the pair's front broadside in the robot frame."""
-        return wrap_angle_rad(self.axis_rad - math.pi / 2)
+        return _wrapped(self.axis_rad - math.pi / 2)
 
     def sine_of_lag(self, lag_samples: FloatArray) -> FloatArray:
         """sin(angle from broadside) of each lag, clipped to the possible range [-1, 1]."""
@@ -103,10 +99,14 @@ class PairGeometry:
         """Both directions of arrival (robot frame) that this lag allows."""
         theta = self.angle_from_broadside_rad(lag_samples)
         return Zone(
-            front_rad=wrap_angle_rad(self.broadside_rad + theta),
-            back_rad=wrap_angle_rad(self.broadside_rad + math.pi - theta),
+            front_rad=_wrapped(self.broadside_rad + theta),
+            back_rad=_wrapped(self.broadside_rad + math.pi - theta),
         )
 
     def lag_samples_of_direction(self, direction_rad: float) -> float:
         """The lag a far-field source in this robot-frame direction produces."""
         return self.max_lag_samples * math.cos(direction_rad - self.axis_rad)
+
+
+def _wrapped(angle_rad: float) -> float:
+    return float(wrap_angle_rad(angle_rad))

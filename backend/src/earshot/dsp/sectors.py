@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from earshot.dsp.geometry import FloatArray, PairGeometry, wrap_angle_rad
+from earshot.angles import wrap_angle_rad
+from earshot.dsp.geometry import FloatArray, PairGeometry
 
 IntArray = npt.NDArray[np.int64]
 
@@ -108,12 +109,12 @@ class SectorMap:
         return SectorZone(
             sector=sector,
             front_rad=(
-                wrap_angle_rad(broadside + sector.low_rad),
-                wrap_angle_rad(broadside + sector.high_rad),
+                float(wrap_angle_rad(broadside + sector.low_rad)),
+                float(wrap_angle_rad(broadside + sector.high_rad)),
             ),
             back_rad=(
-                wrap_angle_rad(broadside + math.pi - sector.high_rad),
-                wrap_angle_rad(broadside + math.pi - sector.low_rad),
+                float(wrap_angle_rad(broadside + math.pi - sector.high_rad)),
+                float(wrap_angle_rad(broadside + math.pi - sector.low_rad)),
             ),
         )
 
