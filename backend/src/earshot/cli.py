@@ -1,0 +1,123 @@
+"""The `earshot` command line."""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+from pathlib import Path
+from typing import Annotated, NoReturn
+
+import typer
+
+from earshot.audio.bundle import BundleError, open_bundle
+from earshot.bearings import bearing_records
+from earshot.params import (
+    ParameterError,
+    Parameters,
+    describe_parameter,
+    parameter_names,
+    with_overrides,
+)
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Earshot: find people by sound, from a microphone pair on a rescue robot.",
+)
+
+REPO_SHARED_SCHEMA = Path(__file__).resolve().parents[3] / "shared-schema"
+
+REPO_SHARED_SCHEMA = Path(__file__).resolve().parents[3] / "shared-schema"
+
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--set", metavar="NAME=VALUE", help="Override a parameter (see `earshot params`)."
+    ),
+]
+
+
+def fail(message: str) -> NoReturn:
+    """Print one line on stderr and exit with status 2 (bad input)."""
+    typer.echo(f"earshot: {' '.join(message.splitlines())}", err=True)
+    raise typer.Exit(2)
+
+
+def parameters_from(assignments: list[str] | None) -> Parameters:
+    """The default parameters with the command line's ``--set`` overrides applied."""
+    try:
+        return with_overrides(Parameters(), assignments or [])
+    except ParameterError as error:
+        fail(str(error))
+
+
+@app.command()
+def bearings(
+    bundle: Annotated[Path, typer.Argument(help="Session bundle directory.")],
+    per_recording: Annotated[
+        bool, typer.Option("--per-recording", help="One line per recording instead of per window.")
+    ] = False,
+    overrides: SetOption = None,
+) -> None:
+    """Print the bearings heard in a session bundle, one JSON object a line."""
+    params = parameters_from(overrides)
+    try:
+        opened = open_bundle(bundle)
+    except BundleError as error:
+        fail(str(error))
+    for line in opened.skipped_audio_lines():
+        typer.echo(f"earshot: {line}", err=True)
+    for record in bearing_records(opened, params, per_recording):
+        sys.stdout.write(json.dumps(record) + "\n")
+
+
+@app.command()
+def demo(
+    out: Annotated[
+        Path | None, typer.Option(help="Write the simulated bundle here (default: a temp dir).")
+    ] = None,
+    seed: Annotated[int, typer.Option(help="Random seed of the simulation.")] = 7,
+    overrides: SetOption = None,
+) -> None:
+    """Simulate a short mission, then show its bearings and where the victim is heard from."""
+    from rich.console import Console
+
+    from earshot.demo import run_demo
+
+    params = parameters_from(overrides)
+    directory = out or Path(tempfile.mkdtemp(prefix="earshot-demo-"))
+    if (directory / "session.json").exists():
+        fail(f"{directory}: already holds a session bundle; choose another --out")
+    run_demo(directory, params, Console(), seed)
+
+
+@app.command()
+def params() -> None:
+    """List every parameter with its default, unit, range and meaning."""
+    for name in parameter_names():
+        typer.echo(describe_parameter(name))
+
+
+@app.command()
+def schema(
+    write: Annotated[
+        bool, typer.Option("--write", help="Rewrite the files instead of checking them.")
+    ] = False,
+    directory: Annotated[
+        Path | None, typer.Option(help="The shared-schema directory (default: the repo's).")
+    ] = None,
+) -> None:
+    """Check (or rewrite) the JSON Schemas in shared-schema/ against the backend's models."""
+    from earshot.contracts import stale_schemas, write_schemas
+
+    directory = directory or REPO_SHARED_SCHEMA
+    directory = directory or REPO_SHARED_SCHEMA
+    if write:
+        for path in write_schemas(directory):
+            typer.echo(f"wrote {path}")
+        return
+    stale = stale_schemas(directory)
+    if stale:
+        fail(f"{directory}: stale or missing {', '.join(stale)}; run `make schema`")
+    typer.echo(f"{directory}: up to date")
