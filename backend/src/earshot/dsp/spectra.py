@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
 import scipy.fft
-import scipy.signal
 
 from earshot.params import Parameters
 
@@ -78,38 +76,36 @@ class WindowSpectra:
     energy_dbfs: npt.NDArray[np.float64]
 
 
-def frame_rffts(samples: RealArray, layout: FrameLayout) -> ComplexArray:
-    """Hann-windowed rFFTs of every frame of every whole window.
+def band_spectra(samples: RealArray, layout: FrameLayout) -> ComplexArray:
+    """Hann-windowed spectra, over the band's bins, of every frame of every whole window.
 
     Takes samples shaped (2, frames) and returns (2, windows, frames_per_window, bins).
+    The periodic Hann window is applied in the frequency domain, where it is the exact
+    three-tap kernel ½·X[k] − ¼·(X[k−1] + X[k+1]), on the band's bins only: cheaper than
+    tapering every sample of every frame before the transform.
     """
     windows = layout.window_count(samples.shape[1])
     whole = samples[:, : windows * layout.window_frames].reshape(2, windows, layout.window_frames)
     frames = np.lib.stride_tricks.sliding_window_view(whole, layout.frame_len, axis=2)
     frames = frames[:, :, :: layout.hop][:, :, : layout.frames_per_window]
-    taper = _hann(layout.frame_len)
-    spectra: ComplexArray = scipy.fft.rfft(frames * taper, axis=-1)
-    return spectra
+    low, high = layout.band_bins.start, layout.band_bins.stop
+    plain = scipy.fft.rfft(frames, axis=-1)[..., low - 1 : high + 1]
+    windowed: ComplexArray = 0.5 * plain[..., 1:-1] - 0.25 * (plain[..., :-2] + plain[..., 2:])
+    return windowed
 
 
 def window_spectra(samples: RealArray, layout: FrameLayout) -> WindowSpectra:
     """Average the cross and auto spectra over the frames of each analysis window."""
-    spectra = frame_rffts(samples, layout)[..., layout.band_bins]
+    spectra = band_spectra(samples, layout)
     x0, x1 = spectra[0], spectra[1]
     cross = np.mean(x1 * np.conj(x0), axis=1)
     power0 = np.mean(x0.real**2 + x0.imag**2, axis=1)
     power1 = np.mean(x1.real**2 + x1.imag**2, axis=1)
-    taper = _hann(layout.frame_len)
-    # One-sided periodogram → mean square of the band-limited signal (Parseval).
-    scale = 2.0 / (layout.frame_len * float(np.sum(taper.astype(np.float64) ** 2)))
+    # One-sided periodogram → mean square of the band-limited signal (Parseval); the
+    # periodic Hann window's Σw² is 3N/8.
+    scale = 2.0 / (layout.frame_len * (3.0 * layout.frame_len / 8.0))
     mean_square = (
         scale * 0.5 * (power0.sum(axis=1, dtype=np.float64) + power1.sum(axis=1, dtype=np.float64))
     )
     energy_dbfs = 10.0 * np.log10(np.maximum(mean_square, 1e-30) / FULL_SCALE_SINE_POWER)
     return WindowSpectra(cross, power0, power1, energy_dbfs)
-
-
-@lru_cache(maxsize=8)
-def _hann(length: int) -> RealArray:
-    taper: RealArray = scipy.signal.get_window("hann", length, fftbins=True).astype(np.float32)
-    return taper

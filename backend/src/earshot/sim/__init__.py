@@ -1,0 +1,1 @@
+"""Simulation: synthetic sound sources and the microphone signals they produce."""
