@@ -11,7 +11,7 @@ import numpy as np
 from earshot.audio.block import Block
 from earshot.dsp.gcc import weighted_spectrum
 from earshot.dsp.geometry import PairGeometry
-from earshot.dsp.peaks import Peak, PeakFinder
+from earshot.dsp.peaks import Peak, PeakFinder, noise_deviation
 from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray, window_spectra
 from earshot.params import Parameters
 
@@ -22,14 +22,16 @@ class Observation:
 
     `t_s` is the robot-clock time of the middle of the audio it was computed from;
     `evidence` the normalised correlation at every integer lag -K … K (the compact
-    record the map can be recomputed from); `peaks` the detected sources, strongest
-    first, empty when nothing passed the energy threshold and the score threshold.
+    record the map can be recomputed from) and `noise_deviation` its standard deviation
+    were there only uncorrelated noise; `peaks` the detected sources, strongest first,
+    empty when nothing passed the energy threshold and the significance threshold.
     """
 
     t_s: float
     duration_s: float
     energy_dbfs: float
     evidence: RealArray
+    noise_deviation: float
     peaks: tuple[Peak, ...]
 
 
@@ -60,15 +62,17 @@ class DelayEstimator:
         window_s = self.layout.window_frames / block.sample_rate_hz
         observations = []
         for w, energy_dbfs in enumerate(spectra.energy_dbfs):
+            deviation = noise_deviation(np.abs(weighted[w]))
             peaks: tuple[Peak, ...] = ()
             if energy_dbfs >= self.params.energy_threshold_dbfs:
-                peaks = self.peak_finder.find(weighted[w], np.abs(weighted[w]), evidence[w])
+                peaks = self.peak_finder.find(weighted[w], evidence[w], deviation)
             observations.append(
                 Observation(
                     t_s=block.start_s + (w + 0.5) * window_s,
                     duration_s=window_s,
                     energy_dbfs=float(energy_dbfs),
                     evidence=evidence[w],
+                    noise_deviation=deviation,
                     peaks=peaks,
                 )
             )
@@ -108,15 +112,16 @@ class DelayEstimator:
             return None
         weighted_mean: ComplexArray = (weighted_sum / max(loud, 1)).astype(np.complex64)
         evidence = self.peak_finder.evidence(weighted_mean[np.newaxis])[0]
+        deviation = noise_deviation(magnitude_sum / max(loud, 1), max(loud, 1))
         peaks: tuple[Peak, ...] = ()
         if loud:
-            magnitude_mean: RealArray = (magnitude_sum / loud).astype(np.float32)
-            peaks = self.peak_finder.find(weighted_mean, magnitude_mean, evidence, loud)
+            peaks = self.peak_finder.find(weighted_mean, evidence, deviation)
         return Observation(
             t_s=(first_s + last_s) / 2,
             duration_s=last_s - first_s,
             energy_dbfs=10.0 * math.log10(max(mean_square_sum / windows, 1e-30)),
             evidence=evidence,
+            noise_deviation=deviation,
             peaks=peaks,
         )
 

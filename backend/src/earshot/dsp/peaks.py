@@ -68,21 +68,15 @@ class PeakFinder:
         return correlation(weighted, self.integer_steering)
 
     def find(
-        self,
-        weighted: ComplexArray,
-        magnitude: RealArray,
-        evidence: RealArray,
-        averaged_windows: int = 1,
+        self, weighted: ComplexArray, evidence: RealArray, noise_deviation: float
     ) -> tuple[Peak, ...]:
         """The peaks of one window (or of an average of windows), strongest first.
 
-        `weighted` is the normalised weighted spectrum, `magnitude` its bins' magnitudes
-        (for one window |weighted|, for an average the mean of the windows'), which set
-        the noise floor, and `evidence` its correlation at the integer lags. A peak
-        counts when it stands `significance_min` noise deviations high (see
-        `noise_deviation`).
+        `weighted` is the normalised weighted spectrum and `evidence` its correlation at
+        the integer lags. A peak counts when it stands `significance_min` times the
+        `noise_deviation` of the correlation high (see `noise_deviation`).
         """
-        min_score = self.significance_min * noise_deviation(magnitude, averaged_windows)
+        min_score = self.significance_min * noise_deviation
         residual = weighted.astype(np.complex64, copy=True)
         current = evidence
         barred = np.zeros(self.lags.shape, dtype=bool)
@@ -153,7 +147,7 @@ class PeakFinder:
         return lag, float(exact.real)
 
 
-def noise_deviation(magnitude: RealArray, averaged_windows: int = 1) -> float:
+def noise_deviation(magnitude: npt.NDArray[np.floating], averaged_windows: int = 1) -> float:
     """Standard deviation of the correlation when the bins' phases are pure noise.
 
     Each bin adds |Φ_k|·cos(random phase): variance Σ|Φ_k|²/2, times the equivalent
