@@ -13,6 +13,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 WeightingName = Literal["phat", "phat-beta", "scot", "none"]
+SensorModelName = Literal["paper", "log-odds", "soft"]
 
 
 def _unit(unit: str) -> dict[str, Any]:
@@ -20,7 +21,7 @@ def _unit(unit: str) -> dict[str, Any]:
 
 
 class Parameters(BaseModel):
-    """The tunable parameters of delay estimation and detection."""
+    """The tunable parameters of delay estimation, detection, fusion and candidates."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
@@ -106,6 +107,121 @@ class Parameters(BaseModel):
         description="Readings farther than this from the pair's broadside are too coarse to use.",
         json_schema_extra=_unit("rad"),
     )
+    sensor_model: SensorModelName = Field(
+        "log-odds",
+        description="How a reading changes the map: paper, log-odds or soft.",
+        json_schema_extra=_unit(""),
+    )
+    cell_m: float = Field(
+        0.05,
+        ge=0.01,
+        le=0.5,
+        description="Grid cell size (the paper's best: 5 cm).",
+        json_schema_extra=_unit("m"),
+    )
+    reliable_range_m: float = Field(
+        5.0,
+        gt=0.0,
+        le=30.0,
+        description="The paper's D: readings change only cells this close to the robot.",
+        json_schema_extra=_unit("m"),
+    )
+    delta: float = Field(
+        1.0,
+        gt=0.0,
+        le=100.0,
+        description="The paper's Δ: the change a reading makes to a cell (paper model).",
+        json_schema_extra=_unit(""),
+    )
+    value_min: float = Field(
+        -8.0,
+        ge=-1000.0,
+        le=0.0,
+        description="The paper's PMIN: cells never fall below it (paper model).",
+        json_schema_extra=_unit(""),
+    )
+    value_max: float = Field(
+        8.0,
+        gt=0.0,
+        le=1000.0,
+        description="The paper's PMAX: cells never rise above it (paper model).",
+        json_schema_extra=_unit(""),
+    )
+    hit_probability: float = Field(
+        0.7,
+        gt=0.5,
+        lt=1.0,
+        description="P(source | the cell is in a detected zone), log-odds models (OctoMap: 0.7).",
+        json_schema_extra=_unit(""),
+    )
+    miss_probability: float = Field(
+        0.4,
+        gt=0.0,
+        lt=0.5,
+        description="P(source | the cell is in the focus area but not in a zone) (OctoMap: 0.4).",
+        json_schema_extra=_unit(""),
+    )
+    probability_min: float = Field(
+        0.12,
+        gt=0.0,
+        lt=0.5,
+        description="Log-odds clamp, low end, as a probability (OctoMap: 0.12).",
+        json_schema_extra=_unit(""),
+    )
+    probability_max: float = Field(
+        0.97,
+        gt=0.5,
+        lt=1.0,
+        description="Log-odds clamp, high end, as a probability (OctoMap: 0.97).",
+        json_schema_extra=_unit(""),
+    )
+    range_weight_ref_m: float = Field(
+        2.0,
+        gt=0.0,
+        le=30.0,
+        description="Hits weaken as ref/range beyond it: where a 7.5° sector outgrows a person.",
+        json_schema_extra=_unit("m"),
+    )
+    soft_gain: float = Field(
+        0.5,
+        gt=0.0,
+        le=10.0,
+        description="Soft model: log-odds change per noise deviation of evidence above soft_zero.",
+        json_schema_extra=_unit("1/σ"),
+    )
+    soft_zero: float = Field(
+        2.0,
+        ge=0.0,
+        le=20.0,
+        description="Soft model: evidence (in noise deviations) below which a cell loses belief.",
+        json_schema_extra=_unit("σ"),
+    )
+    touch_min: int = Field(
+        2,
+        ge=1,
+        le=1000,
+        description="Touch-count filter: poses a candidate cell must be covered from.",
+        json_schema_extra=_unit("poses"),
+    )
+    require_triangulation: bool = Field(
+        True,
+        description="A candidate cell must be a true triangulation (hit from two world sectors).",
+        json_schema_extra=_unit(""),
+    )
+    candidate_confidence_min: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="A cell joins a candidate region when its confidence reaches this.",
+        json_schema_extra=_unit(""),
+    )
+    merge_radius_m: float = Field(
+        0.5,
+        ge=0.0,
+        le=10.0,
+        description="Candidates this close are one victim (confirming one merges the others).",
+        json_schema_extra=_unit("m"),
+    )
 
     @model_validator(mode="after")
     def _band_is_ordered(self) -> Parameters:
@@ -113,6 +229,10 @@ class Parameters(BaseModel):
             raise ValueError(
                 f"band_low_hz ({self.band_low_hz}) must be below band_high_hz ({self.band_high_hz})"
             )
+        if self.miss_probability <= self.probability_min:
+            raise ValueError("miss_probability must lie above probability_min")
+        if self.hit_probability >= self.probability_max:
+            raise ValueError("hit_probability must lie below probability_max")
         if self.frame_s > self.window_s:
             raise ValueError(f"frame_s ({self.frame_s}) must not exceed window_s ({self.window_s})")
         return self

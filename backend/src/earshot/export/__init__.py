@@ -1,0 +1,1 @@
+"""What the team hands in: the victim export, and (later) sheets, map images and bundles."""

@@ -1,0 +1,1 @@
+"""Grid fusion: measurements (bearings heard at known poses) into a map of sound sources."""

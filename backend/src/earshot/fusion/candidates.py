@@ -1,0 +1,164 @@
+"""Victim candidates: the connected regions of cells that pass the paper's filters.
+
+A cell is a candidate cell when its confidence reaches `candidate_confidence_min`, it was
+covered from at least `touch_min` poses (the touch-count filter of the paper's Figure 6)
+and, when `require_triangulation` is set, it carries the true-triangulation flag.
+Connected candidate cells (8-neighbourhood) form a region; each region is a candidate.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import scipy.ndimage
+
+from earshot.fusion.footprint import lag_table
+from earshot.fusion.grid import Layers
+from earshot.fusion.measurement import Measurement
+from earshot.fusion.sensor_models import SENSOR_MODELS, detected_sectors
+from earshot.params import Parameters
+
+EIGHT_NEIGHBOURS = np.ones((3, 3), dtype=bool)
+
+
+@dataclass(frozen=True)
+class Region:
+    """One connected region of candidate cells.
+
+    Position is the confidence-weighted centroid; `covariance_m2` the weighted spread of
+    the cell centres (plus each cell's own extent, cell²/12); `confidence` the highest
+    cell confidence in the region.
+    """
+
+    x_m: float
+    y_m: float
+    covariance_m2: tuple[tuple[float, float], tuple[float, float]]
+    area_m2: float
+    confidence: float
+    cells: int
+
+
+def candidate_cells(layers: Layers, params: Parameters) -> npt.NDArray[np.bool_]:
+    """The mask of cells that pass the confidence, touch-count and triangulation filters."""
+    confidence = SENSOR_MODELS[params.sensor_model].confidence(layers.value, params)
+    mask = (confidence >= params.candidate_confidence_min) & (confidence > 0)
+    mask &= layers.touches >= params.touch_min
+    if params.require_triangulation:
+        mask &= layers.triangulated
+    return mask
+
+
+def find_regions(layers: Layers, params: Parameters) -> list[Region]:
+    """Every connected region of candidate cells, the most confident first."""
+    mask = candidate_cells(layers, params)
+    labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
+    if count == 0:
+        return []
+    confidence = SENSOR_MODELS[params.sensor_model].confidence(layers.value, params)
+    grid = layers.geometry
+    regions = []
+    for label, (rows, cols) in enumerate(scipy.ndimage.find_objects(labels), start=1):
+        inside = labels[rows, cols] == label
+        weights = confidence[rows, cols][inside].astype(np.float64)
+        ys = grid.centers_y_m()[rows][:, np.newaxis].repeat(inside.shape[1], axis=1)[inside]
+        xs = grid.centers_x_m()[cols][np.newaxis, :].repeat(inside.shape[0], axis=0)[inside]
+        total = float(weights.sum())
+        x, y = float(weights @ xs / total), float(weights @ ys / total)
+        dx, dy = xs - x, ys - y
+        cell_spread = grid.cell_m**2 / 12.0
+        sxx = float(weights @ (dx * dx) / total) + cell_spread
+        syy = float(weights @ (dy * dy) / total) + cell_spread
+        sxy = float(weights @ (dx * dy) / total)
+        regions.append(
+            Region(
+                x_m=x,
+                y_m=y,
+                covariance_m2=((sxx, sxy), (sxy, syy)),
+                area_m2=int(inside.sum()) * grid.cell_m**2,
+                confidence=float(weights.max()),
+                cells=int(inside.sum()),
+            )
+        )
+    regions.sort(key=lambda region: -region.confidence)
+    return regions
+
+
+@dataclass(frozen=True)
+class Hearing:
+    """Which measurements heard a place: count, robots, first and last robot-clock time."""
+
+    observations: int
+    robots: tuple[str, ...]
+    first_heard_s: float | None
+    last_heard_s: float | None
+
+
+def hearing(measurements: list[Measurement], x_m: float, y_m: float, params: Parameters) -> Hearing:
+    """The detections whose zone holds the point, within the reliable range."""
+    times: list[float] = []
+    robots: set[str] = set()
+    for measurement in measurements:
+        if not measurement.detected:
+            continue
+        pair = measurement.pair
+        cx, cy = pair.center_m
+        if math.hypot(x_m - cx, y_m - cy) > params.reliable_range_m:
+            continue
+        table = lag_table(
+            pair, params.sector_width_rad, params.focus_half_angle_rad, params.reliable_range_m
+        )
+        lag = pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
+        if table.sectors.sector_of_lag(lag).index in detected_sectors(measurement, table, params):
+            times.append(measurement.t_s)
+            robots.add(measurement.robot)
+    return Hearing(
+        len(times), tuple(sorted(robots)), min(times, default=None), max(times, default=None)
+    )
+
+
+@dataclass(frozen=True)
+class TrackedRegion:
+    """A region with the stable id it carries while the map evolves."""
+
+    id: int
+    region: Region
+
+
+class CandidateTracker:
+    """Gives regions ids that stay put while the map changes.
+
+    A region within `match_radius_m` of a known candidate takes its id: the oldest
+    candidate first (so of two that merge, the older id survives), and of several new
+    regions near one candidate the nearest (a split gives the others new ids). Ids are
+    never reused.
+    """
+
+    def __init__(self, match_radius_m: float) -> None:
+        """No candidate known yet; the first id is 1."""
+        self.match_radius_m = match_radius_m
+        self.tracked: list[TrackedRegion] = []
+        self._next_id = 1
+
+    def update(self, regions: list[Region]) -> list[TrackedRegion]:
+        """Match the map's current regions to the known candidates; returns them with ids."""
+        pairs = sorted(
+            (old.id, math.hypot(new.x_m - old.region.x_m, new.y_m - old.region.y_m), i)
+            for old in self.tracked
+            for i, new in enumerate(regions)
+            if math.hypot(new.x_m - old.region.x_m, new.y_m - old.region.y_m) <= self.match_radius_m
+        )
+        ids: dict[int, int] = {}
+        for old_id, _distance, i in pairs:
+            if i not in ids and old_id not in ids.values():
+                ids[i] = old_id
+        tracked = []
+        for i, region in enumerate(regions):
+            if i not in ids:
+                ids[i] = self._next_id
+                self._next_id += 1
+            tracked.append(TrackedRegion(ids[i], region))
+        self.tracked = tracked
+        return tracked

@@ -1,0 +1,167 @@
+"""Fusing measurements into the layers, in log order, one pose at a time.
+
+Consecutive readings of one robot from one pose share a footprint, so they are composed
+first and applied to the cells in one pass. The composition is exact: a clamped
+addition x ↦ clip(x + d, lo, hi) followed by another is again a clamped addition, so the
+readings of a pose fold into one (sum, low, high) per table entry and every cell ends
+exactly where reading-by-reading updates would have left it. Models that count a pose
+as one look (`SensorModel.pose_mean`) apply the mean change of its readings instead.
+The touch count grows by one per pose (readings from one place are one look, not
+independent evidence), and the true-triangulation flag compares world sector IDs
+across poses, as the paper's does.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from earshot.fusion.footprint import AXIS_STEP_RAD, Footprint, LagTable, footprint, lag_table
+from earshot.fusion.grid import EMPTY_RECT, NO_SECTOR, GridGeometry, Layers, Rect
+from earshot.fusion.measurement import Measurement
+from earshot.fusion.sensor_models import SENSOR_MODELS
+from earshot.params import Parameters
+
+GroupKey = tuple[str, int, int, int, float, float, float]
+
+
+@dataclass
+class _PoseGroup:
+    """Readings from one pose, composed: cell ↦ clip(cell + total, low, high) per entry."""
+
+    key: GroupKey
+    footprint: Footprint
+    table: LagTable
+    total: npt.NDArray[np.float32]
+    low: npt.NDArray[np.float32]
+    high: npt.NDArray[np.float32]
+    hit: npt.NDArray[np.bool_]
+    readings: int = 0
+
+
+@dataclass
+class FusionCounts:
+    """How many measurements changed the map, said nothing reliable, or fell off the grid."""
+
+    fused: int = 0
+    ignored: int = 0
+    off_grid: int = 0
+    poses: int = 0
+    robots: set[str] = field(default_factory=set)
+
+
+class Fusion:
+    """A map being built from measurements, in the order of the measurement log."""
+
+    def __init__(self, grid: GridGeometry, params: Parameters) -> None:
+        """An empty map on `grid`, fused with the sensor model the parameters name."""
+        self.params = params
+        self.model = SENSOR_MODELS[params.sensor_model]
+        self.layers = Layers(grid)
+        self.counts = FusionCounts()
+        self._low, self._high = self.model.bounds(params)
+        self._group: _PoseGroup | None = None
+
+    def add(self, measurement: Measurement) -> Rect:
+        """Take one measurement; returns the cells changed by the pose it closed, if any."""
+        table = lag_table(
+            measurement.pair,
+            self.params.sector_width_rad,
+            self.params.focus_half_angle_rad,
+            self.params.reliable_range_m,
+        )
+        key = _group_key(measurement, self.layers.geometry)
+        changed = EMPTY_RECT
+        if self._group is None or self._group.key != key:
+            changed = self.flush()
+            self._group = self._open_group(key, measurement, table)
+        change = self.model.change(measurement, table, self.params)
+        if change is None:
+            self.counts.ignored += 1
+            return changed
+        group = self._group
+        group.total += change.delta
+        if not self.model.pose_mean:
+            np.clip(group.low + change.delta, self._low, self._high, out=group.low)
+            np.clip(group.high + change.delta, self._low, self._high, out=group.high)
+        group.hit |= change.hit
+        group.readings += 1
+        self.counts.fused += 1
+        self.counts.robots.add(measurement.robot)
+        return changed
+
+    def add_all(self, measurements: Iterable[Measurement]) -> Rect:
+        """Take measurements in order and apply the last pose; returns every changed cell."""
+        changed = EMPTY_RECT
+        for measurement in measurements:
+            changed = changed.union(self.add(measurement))
+        return changed.union(self.flush())
+
+    def flush(self) -> Rect:
+        """Apply the readings of the pose in progress; returns the cells it changed."""
+        group, self._group = self._group, None
+        if group is None or group.readings == 0 or group.footprint.rect.empty:
+            if group is not None and group.readings and group.footprint.rect.empty:
+                self.counts.off_grid += group.readings
+            return EMPTY_RECT
+        self.counts.poses += 1
+        if self.model.pose_mean:
+            group.total /= group.readings
+            np.clip(group.low + group.total, self._low, self._high, out=group.low)
+            np.clip(group.high + group.total, self._low, self._high, out=group.high)
+        rect = group.footprint.rect
+        window = (slice(rect.row0, rect.row1), slice(rect.col0, rect.col1))
+        entry = group.footprint.entry
+        value = self.layers.value[window]
+        np.add(value, np.take(group.total, entry), out=value)
+        np.maximum(value, np.take(group.low, entry), out=value)
+        np.minimum(value, np.take(group.high, entry), out=value)
+        self.layers.touches[window] += np.take(group.table.covered, entry).astype(np.uint16)
+        incremented = np.take(group.hit, entry)
+        stored = self.layers.sector_id[window]
+        world_sector = group.footprint.world_sector
+        self.layers.triangulated[window] |= (
+            incremented & (stored != NO_SECTOR) & (stored != world_sector)
+        )
+        np.copyto(stored, world_sector, where=incremented)
+        return rect
+
+    def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
+        entries = table.covered.size
+        return _PoseGroup(
+            key=key,
+            footprint=footprint(
+                measurement.pair, table, self.layers.geometry, self.params.reliable_range_m
+            ),
+            table=table,
+            total=np.zeros(entries, dtype=np.float32),
+            low=np.full(entries, self._low, dtype=np.float32),
+            high=np.full(entries, self._high, dtype=np.float32),
+            hit=np.zeros(entries, dtype=bool),
+        )
+
+
+def _group_key(measurement: Measurement, grid: GridGeometry) -> GroupKey:
+    pair = measurement.pair
+    row, col = grid.cell_of(*pair.center_m)
+    axis_step = round(pair.axis_rad / AXIS_STEP_RAD) % round(math.tau / AXIS_STEP_RAD)
+    return (
+        measurement.robot,
+        row,
+        col,
+        axis_step,
+        pair.spacing_m,
+        pair.sample_rate_hz,
+        pair.speed_of_sound_m_s,
+    )
+
+
+def fuse(measurements: Iterable[Measurement], grid: GridGeometry, params: Parameters) -> Fusion:
+    """The map of a whole list of measurements: a function of them and the parameters."""
+    fusion = Fusion(grid, params)
+    fusion.add_all(measurements)
+    return fusion

@@ -1,0 +1,95 @@
+"""Measurements: an observation joined with the pose its robot had at the window's middle.
+
+Measurements are the facts the map is computed from: each holds what the sensor model
+needs (where the pair was, which way its axis pointed, the evidence at every lag and
+the detected peaks) and nothing else, so that fusion is a function of the list of
+measurements and the parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from earshot.dsp.estimator import Observation
+from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.spectra import RealArray
+from earshot.poses import PoseTable
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """One reading of one robot's microphone pair, in the map frame.
+
+    `pair` is the microphone pair placed in the map frame (its centre and axis are
+    world coordinates). `evidence` is the normalised correlation at the integer lags
+    -K … K and `noise_deviation` its deviation under pure noise; `peak_lags_samples`
+    and `peak_scores` are the detected sources, strongest first.
+    """
+
+    robot: str
+    t_s: float
+    pair: PairGeometry
+    energy_dbfs: float
+    evidence: RealArray
+    noise_deviation: float
+    peak_lags_samples: tuple[float, ...]
+    peak_scores: tuple[float, ...]
+
+    @property
+    def detected(self) -> bool:
+        """Whether the reading holds a source (a peak passed both thresholds)."""
+        return bool(self.peak_lags_samples)
+
+
+@dataclass(frozen=True)
+class JoinedMeasurements:
+    """The measurements of a run of observations, and how many had no pose."""
+
+    measurements: list[Measurement]
+    unposed: int
+
+
+def join_poses(
+    robot: str,
+    observations: Iterable[Observation],
+    poses: PoseTable,
+    geometry: PairGeometry,
+) -> JoinedMeasurements:
+    """Place each observation at its robot's pose at the window's middle.
+
+    No pose, no measurement: observations outside the pose table are counted.
+    """
+    measurements: list[Measurement] = []
+    unposed = 0
+    cx, cy = geometry.center_m
+    for observation in observations:
+        pose = poses.at(observation.t_s)
+        if pose is None:
+            unposed += 1
+            continue
+        cos_yaw, sin_yaw = math.cos(pose.yaw_rad), math.sin(pose.yaw_rad)
+        world_pair = replace(
+            geometry,
+            center_m=(
+                pose.x_m + cos_yaw * cx - sin_yaw * cy,
+                pose.y_m + sin_yaw * cx + cos_yaw * cy,
+            ),
+            axis_rad=pose.yaw_rad + geometry.axis_rad,
+        )
+        measurements.append(
+            Measurement(
+                robot=robot,
+                t_s=observation.t_s,
+                pair=world_pair,
+                energy_dbfs=observation.energy_dbfs,
+                evidence=np.asarray(observation.evidence, dtype=np.float32),
+                noise_deviation=observation.noise_deviation,
+                peak_lags_samples=tuple(p.lag_samples for p in observation.peaks),
+                peak_scores=tuple(p.score for p in observation.peaks),
+            )
+        )
+    return JoinedMeasurements(measurements, unposed)

@@ -1,0 +1,163 @@
+"""Sensor models: how one reading changes the cells it covers, selected by name.
+
+Every model fills the footprint's table (see `footprint`): a change per (lag bin, range
+bin) entry, clamped to the model's bounds, and which entries count as increments for the
+true-triangulation flag. The readings fall in three cases, as the paper has them:
+
+- the band's energy is below the threshold T: nothing sounds, every covered cell loses;
+- a source is detected inside the focus area: the cells of its zone (both mirrored
+  sectors) gain, the other covered cells lose;
+- the energy passes T but no peak stands out (or only outside the focus area): the
+  reading says nothing reliable and changes nothing (the paper has no such case).
+
+Models:
+- ``paper``: Kenn & Pfeil's model unchanged: ±Δ, clamped to [PMIN, PMAX].
+- ``log-odds``: the Bayesian inverse sensor model of occupancy mapping: log-odds of the
+  hit and miss probabilities (OctoMap's 0.7 / 0.4), clamped (0.12 … 0.97), with hits
+  weakened as ref/range, the paper's own remedy for sectors that widen with range, and
+  the readings of one pose counted as one look.
+- ``soft``: no hard sector decision: each covered cell moves by the evidence at its own
+  lag (in noise deviations above `soft_zero`, times `soft_gain`, within the miss and hit
+  log-odds), so weak sources and several sources at once add up across readings.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from earshot.dsp.sectors import in_focus
+from earshot.fusion.footprint import LagTable
+from earshot.fusion.measurement import Measurement
+from earshot.params import Parameters, SensorModelName
+
+FloatArray = npt.NDArray[np.float32]
+
+
+@dataclass(frozen=True)
+class Change:
+    """What one reading does to each table entry: `delta`, and which entries are hits."""
+
+    delta: FloatArray
+    hit: npt.NDArray[np.bool_]
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """A named sensor model: its clamp bounds, its change table and its confidence scale.
+
+    With `pose_mean`, the readings a robot takes from one pose count as one look: the
+    pose changes the map by their mean change (they share the pose's echoes and noise,
+    so they are not independent evidence). Without it, every reading counts, as in the
+    paper.
+    """
+
+    name: SensorModelName
+    bounds: Callable[[Parameters], tuple[float, float]]
+    change: Callable[[Measurement, LagTable, Parameters], Change | None]
+    confidence: Callable[[FloatArray, Parameters], FloatArray]
+    pose_mean: bool
+
+
+def logit(probability: float) -> float:
+    """log(p / (1 - p)): a probability as log-odds."""
+    return math.log(probability / (1.0 - probability))
+
+
+def detected_sectors(measurement: Measurement, table: LagTable, params: Parameters) -> set[int]:
+    """The merged sectors of the reading's peaks that lie inside the focus area."""
+    geometry = table.geometry
+    return {
+        table.sectors.sector_of_lag(lag).index
+        for lag in measurement.peak_lags_samples
+        if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad)
+    }
+
+
+def _zone_change(
+    measurement: Measurement,
+    table: LagTable,
+    params: Parameters,
+    hit_delta: FloatArray | float,
+    miss_delta: float,
+) -> Change | None:
+    """The hard zone decision shared by the paper and log-odds models."""
+    covered = table.covered
+    if measurement.energy_dbfs < params.energy_threshold_dbfs:
+        hit = np.zeros(covered.shape, dtype=bool)
+    elif measurement.detected:
+        sectors = detected_sectors(measurement, table, params)
+        hit = covered & np.isin(table.sector, list(sectors))
+    else:
+        return None
+    delta = np.where(hit, hit_delta, np.where(covered, miss_delta, 0.0)).astype(np.float32)
+    return Change(delta, hit)
+
+
+def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
+    return _zone_change(measurement, table, params, params.delta, -params.delta)
+
+
+def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
+    weight: FloatArray = np.minimum(
+        1.0, params.range_weight_ref_m / np.nan_to_num(table.range_m, nan=1.0)
+    ).astype(np.float32)
+    return weight
+
+
+def _log_odds_change(
+    measurement: Measurement, table: LagTable, params: Parameters
+) -> Change | None:
+    hit_delta = logit(params.hit_probability) * _range_weight(table, params)
+    return _zone_change(measurement, table, params, hit_delta, logit(params.miss_probability))
+
+
+def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
+    covered = table.covered
+    miss = logit(params.miss_probability)
+    if measurement.energy_dbfs < params.energy_threshold_dbfs:
+        delta = np.where(covered, miss, 0.0).astype(np.float32)
+        return Change(delta, np.zeros(covered.shape, dtype=bool))
+    max_lag = table.geometry.max_integer_lag
+    lags = np.nan_to_num(table.lag_samples, nan=0.0)
+    evidence = np.interp(lags, np.arange(-max_lag, max_lag + 1), measurement.evidence)
+    significance = evidence / max(measurement.noise_deviation, 1e-12)
+    belief = np.clip(
+        params.soft_gain * (significance - params.soft_zero), miss, logit(params.hit_probability)
+    )
+    belief = np.where(belief > 0, belief * _range_weight(table, params), belief)
+    delta = np.where(covered, belief, 0.0).astype(np.float32)
+    return Change(delta, covered & (delta > 0))
+
+
+def _paper_bounds(params: Parameters) -> tuple[float, float]:
+    return params.value_min, params.value_max
+
+
+def _log_odds_bounds(params: Parameters) -> tuple[float, float]:
+    return logit(params.probability_min), logit(params.probability_max)
+
+
+def _paper_confidence(values: FloatArray, params: Parameters) -> FloatArray:
+    confidence: FloatArray = np.clip(values / params.value_max, 0.0, 1.0).astype(np.float32)
+    return confidence
+
+
+def _log_odds_confidence(values: FloatArray, params: Parameters) -> FloatArray:
+    probability = 1.0 / (1.0 + np.exp(-values.astype(np.float64)))
+    scale = params.probability_max - 0.5
+    confidence: FloatArray = np.clip((probability - 0.5) / scale, 0.0, 1.0).astype(np.float32)
+    return confidence
+
+
+SENSOR_MODELS: dict[SensorModelName, SensorModel] = {
+    "paper": SensorModel("paper", _paper_bounds, _paper_change, _paper_confidence, False),
+    "log-odds": SensorModel(
+        "log-odds", _log_odds_bounds, _log_odds_change, _log_odds_confidence, True
+    ),
+    "soft": SensorModel("soft", _log_odds_bounds, _soft_change, _log_odds_confidence, True),
+}

@@ -1,0 +1,103 @@
+"""The whole pipeline over a recorded mission: bundle → measurements → map → victims."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from earshot.audio.bundle import Bundle
+from earshot.bearings import WINDOWS_PER_READ, recording_estimator
+from earshot.export.victims import SignsOfLife, Victim, VictimExport, utc_now_iso
+from earshot.fusion.candidates import CandidateTracker, TrackedRegion, find_regions, hearing
+from earshot.fusion.fuse import Fusion
+from earshot.fusion.grid import GridGeometry
+from earshot.fusion.measurement import Measurement, join_poses
+from earshot.params import Parameters
+
+Progress = Callable[[float], None]
+"""Called with the seconds of audio just processed."""
+
+
+@dataclass(frozen=True)
+class Replay:
+    """Everything a replay computed: the facts, the map and the candidates."""
+
+    measurements: list[Measurement]
+    unposed: int
+    fusion: Fusion
+    candidates: list[TrackedRegion]
+
+
+def bundle_measurements(
+    bundle: Bundle, params: Parameters, progress: Progress | None = None
+) -> tuple[list[Measurement], int]:
+    """Every measurement of a bundle, robot by robot in time order, and the unposed count."""
+    measurements: list[Measurement] = []
+    unposed = 0
+    for robot in bundle.robots:
+        for recording in robot.recordings:
+            estimator = recording_estimator(robot, recording, bundle.speed_of_sound_m_s, params)
+            for block in recording.blocks(estimator.layout.window_frames * WINDOWS_PER_READ):
+                joined = join_poses(
+                    robot.id, estimator.observe(block), robot.poses, estimator.geometry
+                )
+                measurements += joined.measurements
+                unposed += joined.unposed
+                if progress is not None:
+                    progress(block.duration_s)
+    return measurements, unposed
+
+
+def mission_grid(measurements: list[Measurement], params: Parameters) -> GridGeometry:
+    """A grid holding every pose plus the reliable range around it."""
+    if not measurements:
+        return GridGeometry(0.0, 0.0, params.cell_m, 1, 1)
+    centers = [m.pair.center_m for m in measurements]
+    return GridGeometry.covering(centers, params.reliable_range_m, params.cell_m)
+
+
+def replay(bundle: Bundle, params: Parameters, progress: Progress | None = None) -> Replay:
+    """Run the whole pipeline over a bundle with these parameters."""
+    measurements, unposed = bundle_measurements(bundle, params, progress)
+    fusion = Fusion(mission_grid(measurements, params), params)
+    fusion.add_all(measurements)
+    tracker = CandidateTracker(params.merge_radius_m)
+    candidates = tracker.update(find_regions(fusion.layers, params))
+    return Replay(measurements, unposed, fusion, candidates)
+
+
+def victim_export(name: str, result: Replay, params: Parameters) -> VictimExport:
+    """The earshot-victims/1 document of a replay: every candidate, every parameter."""
+    victims = []
+    for tracked in result.candidates:
+        region = tracked.region
+        heard = hearing(result.measurements, region.x_m, region.y_m, params)
+        victims.append(
+            Victim(
+                id=tracked.id,
+                status="candidate",
+                x_m=round(region.x_m, 4),
+                y_m=round(region.y_m, 4),
+                confidence=round(region.confidence, 4),
+                covariance_m2=region.covariance_m2,
+                area_m2=round(region.area_m2, 4),
+                observations=heard.observations,
+                robots=list(heard.robots),
+                first_heard_s=heard.first_heard_s,
+                last_heard_s=heard.last_heard_s,
+                signs_of_life=SignsOfLife(sound=True),
+            )
+        )
+    return VictimExport(
+        session=name,
+        generated_at=utc_now_iso(),
+        parameters=params.model_dump(mode="json"),
+        victims=victims,
+    )
+
+
+def replay_bundle(
+    bundle: Bundle, params: Parameters, progress: Progress | None = None
+) -> VictimExport:
+    """Replay a bundle and return its victim export."""
+    return victim_export(bundle.name, replay(bundle, params, progress), params)
