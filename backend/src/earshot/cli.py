@@ -93,6 +93,27 @@ def demo(
 
 
 @app.command()
+def replay(
+    bundle: Annotated[Path, typer.Argument(help="Session bundle directory.")],
+    export: Annotated[Path, typer.Option("--export", help="Write the victim export here.")],
+    overrides: SetOption = None,
+) -> None:
+    """Replay a bundle through the whole pipeline and write its victims (earshot-victims/1)."""
+    from earshot.replay_job import run_replay
+
+    params = parameters_from(overrides)
+    if export.is_dir() or not export.parent.is_dir():
+        fail(f"{export}: cannot write the export there (not a file in an existing directory)")
+    try:
+        opened = open_bundle(bundle)
+    except BundleError as error:
+        fail(str(error))
+    for line in opened.skipped_audio_lines():
+        typer.echo(f"earshot: {line}", err=True)
+    typer.echo(run_replay(opened, params, export))
+
+
+@app.command()
 def params() -> None:
     """List every parameter with its default, unit, range and meaning."""
     for name in parameter_names():

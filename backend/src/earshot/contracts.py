@@ -9,11 +9,15 @@ from typing import Any
 from pydantic import BaseModel
 
 from earshot.audio.session_model import SessionIndex
+from earshot.export.victims import VictimExport
+from earshot.params import Parameters
 
 JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
 _SCHEMA_MODELS: dict[str, tuple[type[BaseModel], str]] = {
     "session.schema.json": (SessionIndex, "Earshot session bundle index (session.json)"),
+    "victims.schema.json": (VictimExport, "Earshot victim export (earshot-victims/1)"),
+    "parameters.schema.json": (Parameters, "Earshot parameters, with units and ranges"),
 }
 
 

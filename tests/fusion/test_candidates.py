@@ -1,0 +1,113 @@
+import math
+
+import numpy as np
+import pytest
+
+from earshot.dsp.geometry import PairGeometry
+from earshot.fusion.candidates import CandidateTracker, Region, find_regions, hearing
+from earshot.fusion.fuse import Fusion
+from earshot.fusion.grid import GridGeometry
+from earshot.fusion.measurement import Measurement
+from earshot.params import Parameters
+
+GRID = GridGeometry.spanning(-1.0, -1.0, 7.0, 7.0, 0.05)
+
+
+def reading(
+    pose: tuple[float, float, float], sources: list[tuple[float, float]], t_s: float
+) -> Measurement:
+    x, y, facing = pose
+    pair = PairGeometry(0.2, facing + math.pi / 2, (x, y), 48000.0, 343.0)
+    lags = tuple(pair.lag_samples_of_direction(math.atan2(sy - y, sx - x)) for sx, sy in sources)
+    integer_lags = np.arange(-pair.max_integer_lag, pair.max_integer_lag + 1)
+    evidence = sum(
+        (10.0 * np.maximum(0.0, 1.0 - np.abs(integer_lags - lag)) for lag in lags),
+        np.zeros(integer_lags.size),
+    )
+    return Measurement(
+        robot="r2" if x > 3 else "r1",
+        t_s=t_s,
+        pair=pair,
+        energy_dbfs=-20.0,
+        evidence=evidence.astype(np.float32),
+        noise_deviation=1.0,
+        peak_lags_samples=lags,
+        peak_scores=(0.8,) * len(lags),
+    )
+
+
+def facing(pose_xy: tuple[float, float], target: tuple[float, float]) -> float:
+    return math.atan2(target[1] - pose_xy[1], target[0] - pose_xy[0])
+
+
+SOURCES = [(2.0, 4.0), (4.5, 2.5)]
+MIDDLE = (3.2, 3.2)
+POSES = [(0.0, 0.5), (6.0, 0.5), (0.2, 6.2), (6.2, 5.8)]
+
+
+def two_source_measurements() -> list[Measurement]:
+    measurements = []
+    for i, xy in enumerate(POSES):
+        pose = (*xy, facing(xy, MIDDLE))
+        audible = [s for s in SOURCES if math.dist(xy, s) <= 5.0]
+        measurements += [reading(pose, audible, 10.0 * i + j) for j in range(4)]
+    return measurements
+
+
+# The paper's model spreads a region along the zones it saturates: a looser bound for it.
+@pytest.mark.parametrize(("model", "within_m"), [("paper", 0.5), ("log-odds", 0.3), ("soft", 0.3)])
+def test_two_simultaneous_sources_are_two_candidates(model: str, within_m: float) -> None:
+    params = Parameters(sensor_model=model)  # type: ignore[arg-type]
+    fusion = Fusion(GRID, params)
+    measurements = two_source_measurements()
+    fusion.add_all(measurements)
+    regions = find_regions(fusion.layers, params)
+    near = {s: [r for r in regions if math.dist((r.x_m, r.y_m), s) < within_m] for s in SOURCES}
+    assert all(near.values()), regions
+    for found in near.values():
+        heard = hearing(measurements, found[0].x_m, found[0].y_m, params)
+        assert heard.observations >= 8
+        assert heard.first_heard_s is not None
+        assert heard.last_heard_s is not None
+        assert heard.first_heard_s <= heard.last_heard_s
+        assert set(heard.robots) <= {"r1", "r2"}
+        covariance = np.array(found[0].covariance_m2)
+        assert np.all(np.linalg.eigvalsh(covariance) > 0)
+        assert found[0].area_m2 == pytest.approx(found[0].cells * 0.05**2)
+        assert 0.0 < found[0].confidence <= 1.0
+
+
+def test_the_touch_filter_and_triangulation_filter_remove_single_pose_areas() -> None:
+    params = Parameters(sensor_model="paper", touch_min=1, require_triangulation=False)
+    fusion = Fusion(GRID, params)
+    pose = (0.0, 0.5, facing((0.0, 0.5), SOURCES[0]))
+    fusion.add_all([reading(pose, [SOURCES[0]], t) for t in range(8)])
+    assert find_regions(fusion.layers, params)  # one pose alone makes a region
+    strict = params.model_copy(update={"touch_min": 2, "require_triangulation": True})
+    assert find_regions(fusion.layers, strict) == []
+
+
+def region(x: float, y: float) -> Region:
+    return Region(x, y, ((0.01, 0.0), (0.0, 0.01)), 0.1, 0.9, 40)
+
+
+def test_tracker_keeps_ids_while_candidates_move_a_little() -> None:
+    tracker = CandidateTracker(match_radius_m=0.5)
+    first = tracker.update([region(1.0, 1.0), region(4.0, 4.0)])
+    assert [t.id for t in first] == [1, 2]
+    moved = tracker.update([region(4.1, 3.9), region(1.2, 1.1), region(8.0, 8.0)])
+    assert [t.id for t in moved] == [2, 1, 3]
+
+
+def test_tracker_merge_keeps_the_older_id_and_a_split_gets_a_new_one() -> None:
+    tracker = CandidateTracker(match_radius_m=0.5)
+    tracker.update([region(1.0, 1.0)])
+    tracker.update([region(1.0, 1.0), region(1.6, 1.0)])  # id 2 appears beside id 1
+    merged = tracker.update([region(1.3, 1.0)])
+    assert [t.id for t in merged] == [1]
+    split = tracker.update([region(1.5, 1.0), region(1.25, 1.0)])
+    assert sorted(t.id for t in split) == [1, 3]
+    assert next(t.id for t in split if t.region.x_m == 1.25) == 1
+    gone = tracker.update([])
+    assert gone == []
+    assert [t.id for t in tracker.update([region(1.3, 1.0)])] == [4]  # ids are never reused
