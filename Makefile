@@ -9,12 +9,13 @@ VENV := backend/.venv
 SYNCED := $(VENV)/.synced
 EARSHOT := $(VENV)/bin/earshot
 
-.PHONY: help setup demo test lint typecheck unit bench schema clean
+.PHONY: help setup demo test lint typecheck unit bench bench-accuracy schema clean
 
 help:
 	@echo "make demo    run the demo mission (sets itself up)"
 	@echo "make test    lint, types, contracts and all tests (sets itself up)"
-	@echo "make bench   benchmarks: accuracy against SNR, throughput"
+	@echo "make bench   benchmarks: delay estimation against SNR and its throughput, fusion speed"
+	@echo "make bench-accuracy  localisation accuracy over the scenario suite, per sensor model"
 	@echo "make schema  regenerate shared-schema/ from the backend's models"
 
 $(SYNCED): backend/pyproject.toml backend/uv.lock
@@ -44,6 +45,7 @@ bench: setup
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq espeak-ng >/dev/null; } || \
 		echo "espeak-ng unavailable: the speech curve falls back to the synthetic voice"
 	cd backend && $(UV) run --frozen python ../bench/bench_delay.py --out ../bench/out
+	cd backend && $(UV) run --frozen python ../bench/bench_fusion.py
 
 schema: setup
 	$(EARSHOT) schema --write

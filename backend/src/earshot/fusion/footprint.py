@@ -8,8 +8,9 @@ indexed into a small table of (fine lag bin × range bin) entries; a sensor mode
 only has to fill that table, and one pass applies it to all the cells.
 
 The pair's position is snapped to the centre of its cell (an error of at most half a
-cell) and its axis to `AXIS_STEP_RAD`, so that a robot standing still reuses one
-footprint for all its readings.
+cell), and its axis and the cells' directions to `AXIS_STEP_RAD`, so that a footprint
+is two table lookups per cell and a robot standing still reuses one for all its
+readings.
 """
 
 from __future__ import annotations
@@ -31,8 +32,9 @@ FINE_BINS_PER_LAG = 4
 RANGE_BINS = 32
 """Table resolution along the range, over 0 … D."""
 
-AXIS_STEP_RAD = math.radians(0.05)
-"""Pair axes are snapped to this step: below 0.03 sample of lag for a 20 cm pair."""
+AXIS_STEPS = 7200
+AXIS_STEP_RAD = math.tau / AXIS_STEPS
+"""Pair axes (and cell directions) are snapped to 0.05°: below 0.03 sample of lag for 20 cm."""
 
 IntArray = npt.NDArray[np.int32]
 
@@ -41,10 +43,11 @@ IntArray = npt.NDArray[np.int32]
 class LagTable:
     """The table axes for one pair (its k), and what each entry means.
 
-    Entry `f · RANGE_BINS + r` is fine lag bin f at range bin r; the last entry,
-    `null_entry`, stands for cells the reading does not cover. Per entry:
-    `lag_samples` (bin centre), `sector` (merged sector index), `covered` (inside the
-    focus area), `range_m` (bin centre).
+    Entry `f · (RANGE_BINS + 1) + r` is fine lag bin f at range bin r; range bin
+    `RANGE_BINS` holds the cells beyond the reliable range (and the pair's own cell),
+    which no reading covers. Per entry: `lag_samples` (bin centre), `sector` (merged
+    sector index), `covered` (inside the focus area and the range), `range_m` (bin
+    centre; NaN where not covered).
     """
 
     geometry: PairGeometry
@@ -55,34 +58,52 @@ class LagTable:
     range_m: npt.NDArray[np.float64]
     world_sectors: int
 
-    @property
-    def null_entry(self) -> int:
-        """Index of the entry of uncovered cells."""
-        return int(self.lag_samples.size - 1)
 
-
-@lru_cache(maxsize=64)
 def lag_table(
     pair: PairGeometry, sector_width_rad: float, focus_half_angle_rad: float, range_m: float
 ) -> LagTable:
-    """The table of a pair (only its k matters; pass it placed anywhere)."""
-    canonical = PairGeometry(
-        pair.spacing_m, 0.0, (0.0, 0.0), pair.sample_rate_hz, pair.speed_of_sound_m_s
+    """The table of a pair, placed anywhere: only its spacing, rate and c matter."""
+    return _lag_table(
+        pair.spacing_m,
+        pair.sample_rate_hz,
+        pair.speed_of_sound_m_s,
+        sector_width_rad,
+        focus_half_angle_rad,
+        range_m,
     )
+
+
+@lru_cache(maxsize=64)
+def _lag_table(
+    spacing_m: float,
+    sample_rate_hz: float,
+    speed_of_sound_m_s: float,
+    sector_width_rad: float,
+    focus_half_angle_rad: float,
+    range_m: float,
+) -> LagTable:
+    canonical = PairGeometry(spacing_m, 0.0, (0.0, 0.0), sample_rate_hz, speed_of_sound_m_s)
     sectors = SectorMap(canonical, sector_width_rad)
     max_integer_lag = canonical.max_integer_lag
     fine = (2 * max_integer_lag + 1) * FINE_BINS_PER_LAG
     fine_lag = (np.arange(fine) + 0.5) / FINE_BINS_PER_LAG - max_integer_lag - 0.5
     focus_lag = canonical.max_lag_samples * math.sin(focus_half_angle_rad)
-    range_centers = (np.arange(RANGE_BINS) + 0.5) * (range_m / RANGE_BINS)
-    lag_samples = np.append(np.repeat(fine_lag, RANGE_BINS), np.nan)
-    sector = np.append(np.repeat(sectors.sector_of_lags(fine_lag), RANGE_BINS), -1)
-    covered = np.append(np.repeat(np.abs(fine_lag) <= focus_lag + 1e-9, RANGE_BINS), False)
-    ranges = np.append(np.tile(range_centers, fine), np.nan)
+    range_centers = np.append((np.arange(RANGE_BINS) + 0.5) * (range_m / RANGE_BINS), np.nan)
+    per_fine = RANGE_BINS + 1
+    in_range = np.tile(np.arange(per_fine) < RANGE_BINS, fine)
+    covered = np.repeat(np.abs(fine_lag) <= focus_lag + 1e-9, per_fine) & in_range
     world_sectors = (
         max(1, round(math.pi / sector_width_rad)) if sector_width_rad > 0 else len(sectors)
     )
-    return LagTable(canonical, sectors, lag_samples, sector, covered, ranges, world_sectors)
+    return LagTable(
+        canonical,
+        sectors,
+        np.repeat(fine_lag, per_fine),
+        np.repeat(sectors.sector_of_lags(fine_lag), per_fine),
+        covered,
+        np.tile(range_centers, fine),
+        world_sectors,
+    )
 
 
 @dataclass(frozen=True)
@@ -102,14 +123,12 @@ class Footprint:
 def footprint(pair: PairGeometry, table: LagTable, grid: GridGeometry, range_m: float) -> Footprint:
     """The footprint of a pair placed in the map frame, clipped to the grid."""
     row, col = grid.cell_of(*pair.center_m)
-    axis_step = round(pair.axis_rad / AXIS_STEP_RAD) % round(math.tau / AXIS_STEP_RAD)
     entry, world_sector = _relative_footprint(
-        axis_step,
+        axis_step(pair.axis_rad),
         table.geometry.max_lag_samples,
         table.world_sectors,
         grid.cell_m,
         range_m,
-        table.null_entry,
     )
     reach = entry.shape[0] // 2
     rect = Rect(
@@ -125,41 +144,63 @@ def footprint(pair: PairGeometry, table: LagTable, grid: GridGeometry, range_m: 
     return Footprint(rect, entry[rows, cols], world_sector[rows, cols])
 
 
+def axis_step(axis_rad: float) -> int:
+    """A pair axis snapped to `AXIS_STEP_RAD`, as a step count in [0, AXIS_STEPS)."""
+    return round(axis_rad / AXIS_STEP_RAD) % AXIS_STEPS
+
+
 @lru_cache(maxsize=512)
 def _relative_footprint(
-    axis_step: int,
-    max_lag_samples: float,
-    world_sectors: int,
-    cell_m: float,
-    range_m: float,
-    null_entry: int,
+    axis_steps: int, max_lag_samples: float, world_sectors: int, cell_m: float, range_m: float
 ) -> tuple[IntArray, npt.NDArray[np.int16]]:
     """Entries and world sector IDs of the square around a pair at a cell's centre."""
-    distance, direction = _offsets(cell_m, range_m)
-    lag = max_lag_samples * np.cos(direction - axis_step * AXIS_STEP_RAD)
+    direction_step, range_bin = _offsets(cell_m, range_m)
+    fine_bin = np.take(
+        _fine_bin_of_turn(max_lag_samples), direction_step + (AXIS_STEPS - axis_steps)
+    )
+    entry = fine_bin * np.int32(RANGE_BINS + 1) + range_bin
+    entry.setflags(write=False)
+    return entry, _world_sectors(cell_m, range_m, world_sectors)
+
+
+@lru_cache(maxsize=16)
+def _fine_bin_of_turn(max_lag_samples: float) -> IntArray:
+    """Fine lag bin of the direction `d` steps from the axis, for d in [0, 2·AXIS_STEPS)."""
+    lag = max_lag_samples * np.cos(np.arange(2 * AXIS_STEPS) * AXIS_STEP_RAD)
     max_integer_lag = round(max_lag_samples)
     fine = np.floor((lag + max_integer_lag + 0.5) * FINE_BINS_PER_LAG).astype(np.int32)
-    fine = np.clip(fine, 0, (2 * max_integer_lag + 1) * FINE_BINS_PER_LAG - 1)
-    ranges = np.minimum((distance / range_m * RANGE_BINS).astype(np.int32), RANGE_BINS - 1)
-    reached = (distance > 0) & (distance <= range_m)
-    entry = np.where(reached, fine * RANGE_BINS + ranges, null_entry).astype(np.int32)
-    semicircle = np.mod(direction, math.pi)
-    world_sector = np.minimum(
-        (semicircle / math.pi * world_sectors).astype(np.int16), world_sectors - 1
-    )
-    entry.setflags(write=False)
-    world_sector.setflags(write=False)
-    return entry, world_sector
+    bins: IntArray = np.clip(fine, 0, (2 * max_integer_lag + 1) * FINE_BINS_PER_LAG - 1)
+    return bins
 
 
 @lru_cache(maxsize=8)
-def _offsets(
+def _offsets(cell_m: float, range_m: float) -> tuple[IntArray, IntArray]:
+    """Direction (in axis steps) and range bin of every cell of the square around a cell.
+
+    Rows are y (growing upwards) and columns x, as in the grid; cells beyond the range,
+    and the centre cell itself, get range bin `RANGE_BINS`.
+    """
+    distance, direction = _distances_and_directions(cell_m, range_m)
+    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.int32)) % AXIS_STEPS
+    range_bin = np.minimum((distance / range_m * RANGE_BINS).astype(np.int32), RANGE_BINS - 1)
+    range_bin[(distance <= 0) | (distance > range_m)] = RANGE_BINS
+    return direction_step, range_bin
+
+
+@lru_cache(maxsize=8)
+def _world_sectors(cell_m: float, range_m: float, world_sectors: int) -> npt.NDArray[np.int16]:
+    """World angular sector ID of every cell's direction, over the semicircle."""
+    _, direction = _distances_and_directions(cell_m, range_m)
+    semicircle = np.mod(direction, math.pi)
+    ids = np.minimum((semicircle / math.pi * world_sectors).astype(np.int16), world_sectors - 1)
+    ids.setflags(write=False)
+    return ids
+
+
+@lru_cache(maxsize=8)
+def _distances_and_directions(
     cell_m: float, range_m: float
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    """Distances and directions of the cells in the square around a cell, out to the range.
-
-    Rows are y (growing upwards) and columns x, as in the grid.
-    """
     reach = math.ceil(range_m / cell_m)
     steps = np.arange(-reach, reach + 1) * cell_m
     dx, dy = np.meshgrid(steps, steps)

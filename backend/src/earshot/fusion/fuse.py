@@ -13,14 +13,13 @@ across poses, as the paper's does.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
-from earshot.fusion.footprint import AXIS_STEP_RAD, Footprint, LagTable, footprint, lag_table
+from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, NO_SECTOR, GridGeometry, Layers, Rect
 from earshot.fusion.measurement import Measurement
 from earshot.fusion.sensor_models import SENSOR_MODELS
@@ -109,17 +108,20 @@ class Fusion:
                 self.counts.off_grid += group.readings
             return EMPTY_RECT
         self.counts.poses += 1
-        if self.model.pose_mean:
-            group.total /= group.readings
-            np.clip(group.low + group.total, self._low, self._high, out=group.low)
-            np.clip(group.high + group.total, self._low, self._high, out=group.high)
         rect = group.footprint.rect
         window = (slice(rect.row0, rect.row1), slice(rect.col0, rect.col1))
         entry = group.footprint.entry
         value = self.layers.value[window]
-        np.add(value, np.take(group.total, entry), out=value)
-        np.maximum(value, np.take(group.low, entry), out=value)
-        np.minimum(value, np.take(group.high, entry), out=value)
+        if self.model.pose_mean or group.readings == 1:
+            # One clamped addition: the bounds are the model's own.
+            if self.model.pose_mean:
+                group.total /= group.readings
+            np.add(value, np.take(group.total, entry), out=value)
+            np.clip(value, self._low, self._high, out=value)
+        else:
+            np.add(value, np.take(group.total, entry), out=value)
+            np.maximum(value, np.take(group.low, entry), out=value)
+            np.minimum(value, np.take(group.high, entry), out=value)
         self.layers.touches[window] += np.take(group.table.covered, entry).astype(np.uint16)
         incremented = np.take(group.hit, entry)
         stored = self.layers.sector_id[window]
@@ -148,12 +150,11 @@ class Fusion:
 def _group_key(measurement: Measurement, grid: GridGeometry) -> GroupKey:
     pair = measurement.pair
     row, col = grid.cell_of(*pair.center_m)
-    axis_step = round(pair.axis_rad / AXIS_STEP_RAD) % round(math.tau / AXIS_STEP_RAD)
     return (
         measurement.robot,
         row,
         col,
-        axis_step,
+        axis_step(pair.axis_rad),
         pair.spacing_m,
         pair.sample_rate_hz,
         pair.speed_of_sound_m_s,

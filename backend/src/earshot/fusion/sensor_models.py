@@ -90,8 +90,9 @@ def _zone_change(
     if measurement.energy_dbfs < params.energy_threshold_dbfs:
         hit = np.zeros(covered.shape, dtype=bool)
     elif measurement.detected:
-        sectors = detected_sectors(measurement, table, params)
-        hit = covered & np.isin(table.sector, list(sectors))
+        in_zone = np.zeros(len(table.sectors), dtype=bool)
+        in_zone[list(detected_sectors(measurement, table, params))] = True
+        hit = covered & np.take(in_zone, table.sector)
     else:
         return None
     delta = np.where(hit, hit_delta, np.where(covered, miss_delta, 0.0)).astype(np.float32)

@@ -1,0 +1,136 @@
+"""Fusion speed: measurements fused per second into an 800 × 800 grid with D = 5 m.
+
+Prints, per sensor model, the rate for a robot that stops and listens (8 readings per
+pose, the usual mission) and for one that never stands still (every reading a new pose,
+the worst case), the time to re-fuse a 100 000-measurement mission from scratch (what a
+live parameter change costs), and the floor set by memory traffic: the same bytes the
+update of one pose touches, moved by bare numpy copies over the same footprint.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+import math
+import time
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+from earshot.dsp.geometry import PairGeometry
+from earshot.fusion.fuse import Fusion
+from earshot.fusion.grid import GridGeometry
+from earshot.fusion.measurement import Measurement
+from earshot.params import Parameters
+
+GRID = GridGeometry(0.0, 0.0, 0.05, 800, 800)
+RANGE_M = 5.0
+
+
+def mission(count: int, readings_per_pose: int, seed: int = 1) -> list[Measurement]:
+    """A robot wandering the 40 m grid, hearing a source at a random lag now and then."""
+    rng = np.random.default_rng(seed)
+    measurements = []
+    pose_count = math.ceil(count / readings_per_pose)
+    xs, ys = rng.uniform(6.0, 34.0, pose_count), rng.uniform(6.0, 34.0, pose_count)
+    axes = rng.uniform(-math.pi, math.pi, pose_count)
+    for i in range(count):
+        p = i // readings_per_pose
+        pair = PairGeometry(0.2, float(axes[p]), (float(xs[p]), float(ys[p])), 48000.0, 343.0)
+        detected = rng.random() < 0.6
+        evidence = rng.normal(0.0, 0.05, 57).astype(np.float32)
+        lag = float(rng.uniform(-20, 20))
+        measurements.append(
+            Measurement(
+                robot="r1",
+                t_s=0.25 * i,
+                pair=pair,
+                energy_dbfs=-30.0,
+                evidence=evidence,
+                noise_deviation=0.05,
+                peak_lags_samples=(lag,) if detected else (),
+                peak_scores=(0.5,) if detected else (),
+            )
+        )
+    return measurements
+
+
+def fuse_seconds(measurements: list[Measurement], params: Parameters) -> float:
+    """CPU seconds to fuse the measurements into a fresh grid."""
+    fusion = Fusion(GRID, params)
+    start = time.process_time()
+    fusion.add_all(measurements)
+    return time.process_time() - start
+
+
+def memory_floor_s(poses: int) -> float:
+    """Seconds that bare numpy copies need for the bytes one pose's update touches, × poses.
+
+    Per footprint cell: value (float32), touches (uint16), sector (int16) and flag read
+    and written, entry (int32) and world sector (int16) read.
+    """
+    reach = math.ceil(RANGE_M / GRID.cell_m)
+    side = 2 * reach + 1
+    window = (slice(100, 100 + side), slice(100, 100 + side))
+    layers = [np.zeros((800, 800), dtype=t) for t in (np.float32, np.uint16, np.int16, np.uint8)]
+    sources = [np.ones((side, side), dtype=t) for t in (np.float32, np.uint16, np.int16, np.uint8)]
+    reads = [np.ones((side, side), dtype=t) for t in (np.int32, np.int16)]
+    sink = [np.empty((side, side), dtype=t) for t in (np.int32, np.int16)]
+    start = time.process_time()
+    for _ in range(poses):
+        for layer, source in zip(layers, sources, strict=True):
+            np.copyto(source, layer[window])
+            np.copyto(layer[window], source)
+        for read, out in zip(reads, sink, strict=True):
+            np.copyto(out, read)
+    return time.process_time() - start
+
+
+def main() -> None:
+    """Run the fusion benchmark and print its table."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="fewer measurements")
+    args = parser.parse_args()
+    console = Console()
+    rate_count = 4_000 if args.quick else 20_000
+    refuse_count = 20_000 if args.quick else 100_000
+    stop_and_listen = mission(refuse_count, 8)
+    moving = mission(rate_count // 4, 1, seed=2)
+    table = Table(title=f"fusion into {GRID.width}×{GRID.height} cells of 5 cm, D = {RANGE_M:g} m")
+    for column in (
+        "model",
+        "stop & listen /s",
+        "moving /s",
+        f"re-fuse {refuse_count:,} s",
+        "memory floor /s (moving)",
+        "moving / floor",
+    ):
+        table.add_column(column, justify="right")
+    floor_s = memory_floor_s(len(moving))
+    for model in ("paper", "log-odds", "soft"):
+        params = Parameters(sensor_model=model, reliable_range_m=RANGE_M)  # type: ignore[arg-type]
+        fuse_seconds(stop_and_listen[:800], params)  # warm the footprint caches' code paths
+        stop_rate = rate_count / fuse_seconds(stop_and_listen[:rate_count], params)
+        moving_s = fuse_seconds(moving, params)
+        refuse_s = fuse_seconds(stop_and_listen, params)
+        table.add_row(
+            model,
+            f"{stop_rate:,.0f}",
+            f"{len(moving) / moving_s:,.0f}",
+            f"{refuse_s:.2f}",
+            f"{len(moving) / floor_s:,.0f}",
+            f"{floor_s / moving_s:.2f}",
+        )
+    console.print(table)
+    console.print(
+        "aims: 20,000 measurements/s on one core; a 100,000-measurement re-fuse under 2 s"
+    )
+
+
+if __name__ == "__main__":
+    main()
