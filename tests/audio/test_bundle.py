@@ -1,5 +1,6 @@
 import json
 import os
+import shutil
 from pathlib import Path
 from typing import Any
 
@@ -404,3 +405,27 @@ def test_a_later_robot_is_checked_too(tmp_path: Path) -> None:
     session["robots"].append(second)
     write_session(tmp_path, session)
     assert refusal(tmp_path).file == "r2_000.wav"
+
+
+def test_example_bundle_has_its_ladar_map(example_bundle: Path) -> None:
+    bundle = open_bundle(example_bundle)
+    assert bundle.ladar_map is not None
+    assert bundle.ladar_map.resolution_m == pytest.approx(0.05)
+    assert bundle.ladar_map.origin_m[:2] == pytest.approx((-1.0, -1.0))
+
+
+def test_map_image_outside_the_bundle_is_refused(example_bundle: Path, tmp_path: Path) -> None:
+    bundle = tmp_path / "b"
+    shutil.copytree(example_bundle, bundle)
+    text = (bundle / "map.yaml").read_text().replace("image: map.pgm", "image: ../../etc/map.pgm")
+    (bundle / "map.yaml").write_text(text)
+    with pytest.raises(BundleError, match=r"map.yaml: image '../../etc/map.pgm' leads outside"):
+        open_bundle(bundle)
+
+
+def test_unreadable_map_is_refused_naming_it(example_bundle: Path, tmp_path: Path) -> None:
+    bundle = tmp_path / "b"
+    shutil.copytree(example_bundle, bundle)
+    (bundle / "map.pgm").write_bytes(b"not a pgm")
+    with pytest.raises(BundleError, match=r"map.pgm|map.yaml"):
+        open_bundle(bundle)

@@ -12,6 +12,7 @@ from earshot.fusion.candidates import CandidateTracker, TrackedRegion, find_regi
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement, join_poses
+from earshot.maps import OccupancyMap
 from earshot.params import Parameters
 
 Progress = Callable[[float], None]
@@ -48,8 +49,14 @@ def bundle_measurements(
     return measurements, unposed
 
 
-def mission_grid(measurements: list[Measurement], params: Parameters) -> GridGeometry:
-    """A grid holding every pose plus the reliable range around it."""
+def mission_grid(
+    measurements: list[Measurement], params: Parameters, ladar_map: OccupancyMap | None = None
+) -> GridGeometry:
+    """The LADAR map's extent when there is one, else every pose plus the reliable range."""
+    if ladar_map is not None:
+        x0, y0, _yaw = ladar_map.origin_m
+        width_m, height_m = ladar_map.size_m
+        return GridGeometry.spanning(x0, y0, x0 + width_m, y0 + height_m, params.cell_m)
     if not measurements:
         return GridGeometry(0.0, 0.0, params.cell_m, 1, 1)
     centers = [m.pair.center_m for m in measurements]
@@ -59,7 +66,7 @@ def mission_grid(measurements: list[Measurement], params: Parameters) -> GridGeo
 def replay(bundle: Bundle, params: Parameters, progress: Progress | None = None) -> Replay:
     """Run the whole pipeline over a bundle with these parameters."""
     measurements, unposed = bundle_measurements(bundle, params, progress)
-    fusion = Fusion(mission_grid(measurements, params), params)
+    fusion = Fusion(mission_grid(measurements, params, bundle.ladar_map), params)
     fusion.add_all(measurements)
     tracker = CandidateTracker(params.merge_radius_m)
     candidates = tracker.update(find_regions(fusion.layers, params))

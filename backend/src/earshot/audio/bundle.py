@@ -8,6 +8,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
+import yaml
 from pydantic import ValidationError
 
 from earshot.audio.block import Block
@@ -19,6 +20,7 @@ from earshot.audio.session_model import (
     parse_session_index,
 )
 from earshot.audio.wav import WavError, wav_blocks, wav_info
+from earshot.maps import MapError, OccupancyMap, read_ros_map
 from earshot.poses import PoseTable, PoseTableError, read_pose_csv
 
 SESSION_FILE = "session.json"
@@ -103,6 +105,7 @@ class Bundle:
     speed_of_sound_m_s: float
     map_path: Path | None
     robots: tuple[RobotRecordings, ...]
+    ladar_map: OccupancyMap | None = None
 
     @property
     def skipped_s(self) -> float:
@@ -135,7 +138,27 @@ def open_bundle(directory: Path) -> Bundle:
         _read_robot(root, robot, f"robots[{number}]") for number, robot in enumerate(index.robots)
     )
     map_path = None if index.map is None else _bundle_file(root, index.map, "map")
-    return Bundle(root, index.name, index.speed_of_sound_m_s, map_path, robots)
+    ladar_map = None if map_path is None else _read_map(root, map_path)
+    return Bundle(root, index.name, index.speed_of_sound_m_s, map_path, robots, ladar_map)
+
+
+def _read_map(root: Path, map_path: Path) -> OccupancyMap:
+    """Read the bundle's LADAR map; its image too must stay inside the bundle."""
+    try:
+        header = yaml.safe_load(map_path.read_text(encoding="utf-8"))
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        raise BundleError(str(map_path.relative_to(root)), f"is not YAML: {error}") from error
+    if isinstance(header, dict) and isinstance(header.get("image"), str):
+        if not (map_path.parent / header["image"]).resolve().is_relative_to(root):
+            raise BundleError(
+                str(map_path.relative_to(root)),
+                f"image {header['image']!r} leads outside the bundle directory",
+            )
+    try:
+        ladar_map = read_ros_map(map_path)
+    except MapError as error:
+        raise BundleError(str(map_path.relative_to(root)), error.problem) from error
+    return ladar_map
 
 
 def _read_index(root: Path) -> SessionIndex:
