@@ -11,6 +11,8 @@ from pydantic import BaseModel
 from earshot.audio.session_model import SessionIndex
 from earshot.export.victims import VictimExport
 from earshot.params import Parameters
+from earshot.sim.scenario import Scenario
+from earshot.sim.truth import Truth
 
 JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
@@ -18,6 +20,8 @@ _SCHEMA_MODELS: dict[str, tuple[type[BaseModel], str]] = {
     "session.schema.json": (SessionIndex, "Earshot session bundle index (session.json)"),
     "victims.schema.json": (VictimExport, "Earshot victim export (earshot-victims/1)"),
     "parameters.schema.json": (Parameters, "Earshot parameters, with units and ranges"),
+    "scenario.schema.json": (Scenario, "Earshot simulation scenario (earshot simulate)"),
+    "truth.schema.json": (Truth, "Earshot simulated mission truth (earshot-truth/1)"),
 }
 
 

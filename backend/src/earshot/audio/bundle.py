@@ -148,12 +148,12 @@ def _read_map(root: Path, map_path: Path) -> OccupancyMap:
         header = yaml.safe_load(map_path.read_text(encoding="utf-8"))
     except (yaml.YAMLError, UnicodeDecodeError) as error:
         raise BundleError(str(map_path.relative_to(root)), f"is not YAML: {error}") from error
-    if isinstance(header, dict) and isinstance(header.get("image"), str):
-        if not (map_path.parent / header["image"]).resolve().is_relative_to(root):
-            raise BundleError(
-                str(map_path.relative_to(root)),
-                f"image {header['image']!r} leads outside the bundle directory",
-            )
+    image = header.get("image") if isinstance(header, dict) else None
+    if isinstance(image, str) and not (map_path.parent / image).resolve().is_relative_to(root):
+        raise BundleError(
+            str(map_path.relative_to(root)),
+            f"image {header['image']!r} leads outside the bundle directory",
+        )
     try:
         ladar_map = read_ros_map(map_path)
     except MapError as error:

@@ -18,7 +18,11 @@ from earshot.audio.session_model import (
     RobotEntry,
     SessionIndex,
 )
+from earshot.maps import OccupancyMap, write_ros_map
 from earshot.poses import POSE_CSV_HEADER, Pose
+
+MAP_FILE = "map.yaml"
+"""The LADAR map's YAML file in a written bundle; its image is map.pgm beside it."""
 
 WAV_SUBTYPE = "PCM_24"
 """24-bit PCM: 144 dB of range, so simulated SNRs are not limited by quantisation."""
@@ -47,11 +51,13 @@ def write_bundle(
     name: str,
     robots: Sequence[RobotTrack],
     speed_of_sound_m_s: float = 343.0,
+    ladar_map: OccupancyMap | None = None,
 ) -> SessionIndex:
     """Write a bundle into `directory` (created; it must not already hold a session.json).
 
-    Recordings are named ``<robot>_<nnn>.wav`` and pose tables ``<robot>_poses.csv``.
-    Returns the index written as session.json.
+    Recordings are named ``<robot>_<nnn>.wav`` and pose tables ``<robot>_poses.csv``; a
+    LADAR map, if given, is written as ``map.yaml`` and ``map.pgm`` and named by the
+    index's ``map``. Returns the index written as session.json.
     """
     if (directory / "session.json").exists():
         raise FileExistsError(f"{directory} already holds a session bundle")
@@ -70,9 +76,15 @@ def write_bundle(
             )
         )
     index = SessionIndex(
-        format=SESSION_FORMAT, name=name, speed_of_sound_m_s=speed_of_sound_m_s, robots=entries
+        format=SESSION_FORMAT,
+        name=name,
+        speed_of_sound_m_s=speed_of_sound_m_s,
+        map=None if ladar_map is None else MAP_FILE,
+        robots=entries,
     )
     directory.mkdir(parents=True, exist_ok=True)
+    if ladar_map is not None:
+        write_ros_map(ladar_map, directory / MAP_FILE)
     for robot, entry in zip(robots, entries, strict=True):
         _write_pose_csv(directory / entry.poses, robot.poses)
         for block, recording in zip(robot.recordings, entry.recordings, strict=True):
