@@ -152,7 +152,7 @@ def _read_map(root: Path, map_path: Path) -> OccupancyMap:
     if isinstance(image, str) and not (map_path.parent / image).resolve().is_relative_to(root):
         raise BundleError(
             str(map_path.relative_to(root)),
-            f"image {header['image']!r} leads outside the bundle directory",
+            f"image {image!r} leads outside the bundle directory",
         )
     try:
         ladar_map = read_ros_map(map_path)
