@@ -20,7 +20,7 @@ help:
 
 $(SYNCED): backend/pyproject.toml backend/uv.lock
 	@$(UV) --version >/dev/null 2>&1 || $(PYTHON) -m pip install --quiet --disable-pip-version-check uv
-	cd backend && $(UV) sync --frozen --python $(PYTHON) --quiet
+	cd backend && $(UV) sync --frozen --all-extras --python $(PYTHON) --quiet
 	@touch $@
 
 setup: $(SYNCED)

@@ -114,6 +114,21 @@ def replay(
 
 
 @app.command()
+def figures(
+    out_dir: Annotated[Path, typer.Argument(help="Directory for the PNGs (made if missing).")],
+) -> None:
+    """Reproduce the paper's Figures 4, 5 and 6 with the project's fusion, as PNGs."""
+    from earshot.figures import figures_command
+
+    try:
+        paths = figures_command(out_dir)
+    except OSError as error:
+        fail(str(error))
+    for path in paths:
+        typer.echo(f"wrote {path}")
+
+
+@app.command()
 def params() -> None:
     """List every parameter with its default, unit, range and meaning."""
     for name in parameter_names():
