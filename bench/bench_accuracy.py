@@ -1,0 +1,269 @@
+"""Localisation accuracy over the scenario suite: recall, precision and position error.
+
+Run from backend/: ``uv run python ../bench/bench_accuracy.py [--quick] [--models ...]``.
+
+Every scenario of tests/scenarios/ is simulated into a session bundle (cached under
+bench/out/scenarios/<name>/, keyed on a hash of the scenario file and the simulator's
+code), then replayed with each sensor model. A source is found when a candidate that
+is not rejected lies within `MATCH_RADIUS_M` of it, one candidate per source (greedy
+one-to-one matching, nearest pairs first). Per tier and sensor model, and over all
+tiers, it prints recall (found sources / sources), precision (matched candidates /
+candidates) and the median and 90th-percentile error of the matched positions, and
+writes the same table, with every scenario's figures, to bench/out/accuracy.json.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse
+import hashlib
+import json
+import math
+import shutil
+import time
+import typing
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rich.console import Console
+from rich.table import Table
+
+import earshot
+from earshot.audio.bundle import open_bundle
+from earshot.params import Parameters, SensorModelName
+from earshot.replay import replay_bundle
+from earshot.sim.mission import simulate_to_bundle
+from earshot.sim.scenario import load_scenario
+from earshot.sim.truth import TRUTH_FILE, read_truth
+
+REPO = Path(__file__).resolve().parents[1]
+SUITE = REPO / "tests" / "scenarios"
+OUT = REPO / "bench" / "out"
+MATCH_RADIUS_M = 0.75
+MODELS: tuple[str, ...] = typing.get_args(SensorModelName)
+WORKERS = 2
+KEY_FILE = "scenario.sha256"
+
+
+@dataclass(frozen=True)
+class Score:
+    """One scenario replayed with one sensor model, matched against its truth."""
+
+    scenario: str
+    tier: str
+    model: str
+    sources: int
+    candidates: int
+    errors_m: list[float]
+    seconds: float
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="one scenario per tier")
+    parser.add_argument("--models", default=",".join(MODELS), help="comma-separated models")
+    parser.add_argument("--out", type=Path, default=OUT, help="where the cache and JSON go")
+    args = parser.parse_args()
+    models = [name.strip() for name in args.models.split(",") if name.strip()]
+    unknown = [model for model in models if model not in MODELS]
+    if unknown or not models:
+        parser.error(f"--models takes names from {', '.join(MODELS)}; got {args.models!r}")
+    console = Console(width=120)
+    scenarios = suite(args.quick)
+    started = time.perf_counter()
+    with ProcessPoolExecutor(WORKERS) as pool:
+        bundles = list(
+            pool.map(cached_bundle, scenarios, [args.out / "scenarios"] * len(scenarios))
+        )
+        console.print(
+            f"{len(bundles)} scenarios simulated or cached in {time.perf_counter() - started:.0f} s"
+        )
+        jobs = [(bundle, model) for bundle in bundles for model in models]
+        scores = list(pool.map(score, *zip(*jobs, strict=True)))
+    table = summarise(scores, models)
+    show(console, table, scores, models)
+    args.out.mkdir(parents=True, exist_ok=True)
+    document = {
+        "match_radius_m": MATCH_RADIUS_M,
+        "models": models,
+        "quick": args.quick,
+        "table": table,
+        "scenarios": [asdict(entry) for entry in scores],
+    }
+    (args.out / "accuracy.json").write_text(json.dumps(document, indent=2) + "\n")
+    console.print(f"wrote {args.out / 'accuracy.json'} ({time.perf_counter() - started:.0f} s)")
+
+
+def suite(quick: bool) -> list[Path]:
+    """The suite's scenario files; with `quick`, the fastest of each tier (least reverb)."""
+    files = sorted(SUITE.glob("*.yaml"))
+    if not quick:
+        return files
+    chosen: dict[str, tuple[float, Path]] = {}
+    for path in files:
+        scenario = load_scenario(path)
+        best = chosen.get(scenario.tier)
+        if best is None or scenario.room.rt60_s < best[0]:
+            chosen[scenario.tier] = (scenario.room.rt60_s, path)
+    return sorted(path for _, path in chosen.values())
+
+
+def cached_bundle(path: Path, cache: Path) -> Path:
+    """Simulate a scenario into cache/<name>/ unless the bundle there has the same key."""
+    scenario = load_scenario(path)
+    key = scenario_key(path)
+    directory = cache / scenario.name
+    key_file = directory / KEY_FILE
+    if key_file.is_file() and key_file.read_text().strip() == key:
+        return directory
+    shutil.rmtree(directory, ignore_errors=True)
+    simulate_to_bundle(scenario, directory)
+    key_file.write_text(key + "\n")
+    return directory
+
+
+def scenario_key(path: Path) -> str:
+    """A hash of the scenario file and of the code that simulates and writes it."""
+    digest = hashlib.sha256(path.read_bytes())
+    package = Path(earshot.__file__).parent
+    code = [*sorted((package / "sim").glob("*.py")), package / "audio" / "bundle_writer.py"]
+    for source in [*code, package / "maps.py"]:
+        digest.update(source.read_bytes())
+    return digest.hexdigest()
+
+
+def score(bundle_dir: Path, model: str) -> Score:
+    """Replay a bundle with one sensor model and match its candidates to the truth."""
+    truth = read_truth(bundle_dir / TRUTH_FILE)
+    started = time.perf_counter()
+    export = replay_bundle(open_bundle(bundle_dir), Parameters(sensor_model=model))
+    seconds = time.perf_counter() - started
+    candidates = [(v.x_m, v.y_m) for v in export.victims if v.status != "rejected"]
+    sources = [(s.x_m, s.y_m) for s in truth.sources]
+    return Score(
+        truth.scenario,
+        truth.tier,
+        model,
+        len(sources),
+        len(candidates),
+        match(sources, candidates),
+        seconds,
+    )
+
+
+def match(sources: list[tuple[float, float]], candidates: list[tuple[float, float]]) -> list[float]:
+    """Greedy one-to-one matching within `MATCH_RADIUS_M`, nearest first: the matched errors."""
+    pairs = sorted(
+        (math.dist(source, candidate), s, c)
+        for s, source in enumerate(sources)
+        for c, candidate in enumerate(candidates)
+        if math.dist(source, candidate) <= MATCH_RADIUS_M
+    )
+    used_sources: set[int] = set()
+    used_candidates: set[int] = set()
+    errors_m = []
+    for distance_m, s, c in pairs:
+        if s in used_sources or c in used_candidates:
+            continue
+        used_sources.add(s)
+        used_candidates.add(c)
+        errors_m.append(round(distance_m, 4))
+    return errors_m
+
+
+def summarise(scores: list[Score], models: list[str]) -> dict[str, dict[str, dict[str, Any]]]:
+    """Pool the scores per tier and model, and over all tiers ("all")."""
+    tiers = sorted({entry.tier for entry in scores})
+    table: dict[str, dict[str, dict[str, Any]]] = {}
+    for tier in [*tiers, "all"]:
+        table[tier] = {}
+        for model in models:
+            chosen = [
+                entry
+                for entry in scores
+                if entry.model == model and (tier == "all" or entry.tier == tier)
+            ]
+            table[tier][model] = pooled(chosen)
+    return table
+
+
+def pooled(scores: list[Score]) -> dict[str, Any]:
+    """Recall, precision and matched-error percentiles over several scenarios."""
+    sources = sum(entry.sources for entry in scores)
+    candidates = sum(entry.candidates for entry in scores)
+    errors_m = [error for entry in scores for error in entry.errors_m]
+    found = len(errors_m)
+    return {
+        "scenarios": len(scores),
+        "sources": sources,
+        "candidates": candidates,
+        "found": found,
+        "recall": round(found / sources, 4) if sources else None,
+        "precision": round(found / candidates, 4) if candidates else None,
+        "median_error_m": round(float(np.median(errors_m)), 4) if errors_m else None,
+        "p90_error_m": round(float(np.percentile(errors_m, 90)), 4) if errors_m else None,
+    }
+
+
+def show(
+    console: Console,
+    table: dict[str, dict[str, dict[str, Any]]],
+    scores: list[Score],
+    models: list[str],
+) -> None:
+    """Print the per-scenario figures, then the per-tier table."""
+    detail = Table(title="Per scenario: found / sources, candidates")
+    detail.add_column("scenario")
+    detail.add_column("tier")
+    for model in models:
+        detail.add_column(model, justify="right")
+    for name in sorted({entry.scenario for entry in scores}):
+        row = {entry.model: entry for entry in scores if entry.scenario == name}
+        first = next(iter(row.values()))
+        detail.add_row(
+            name,
+            first.tier,
+            *(f"{len(row[m].errors_m)}/{row[m].sources}, {row[m].candidates}" for m in models),
+        )
+    console.print(detail)
+    summary = Table(title=f"Accuracy per tier (found: a candidate within {MATCH_RADIUS_M} m)")
+    for column in ("tier", "model", "scen.", "sources", "cand.", "found", "recall", "precision"):
+        summary.add_column(column, justify="left" if column in ("tier", "model") else "right")
+    summary.add_column("median err m", justify="right")
+    summary.add_column("p90 err m", justify="right")
+    for tier, by_model in table.items():
+        for model in models:
+            cell = by_model[model]
+            summary.add_row(
+                tier,
+                model,
+                str(cell["scenarios"]),
+                str(cell["sources"]),
+                str(cell["candidates"]),
+                str(cell["found"]),
+                _share(cell["recall"]),
+                _share(cell["precision"]),
+                _metres(cell["median_error_m"]),
+                _metres(cell["p90_error_m"]),
+                end_section=model == models[-1],
+            )
+    console.print(summary)
+
+
+def _share(value: float | None) -> str:
+    return "–" if value is None else f"{100 * value:.0f} %"
+
+
+def _metres(value: float | None) -> str:
+    return "–" if value is None else f"{value:.2f}"
+
+
+if __name__ == "__main__":
+    main()
