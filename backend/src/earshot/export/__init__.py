@@ -1,1 +1,1 @@
-"""What the team hands in: the victim export, and (later) sheets, map images and bundles."""
+"""What the team hands in: the victim export, the RoboCup pois sheet, the PDF sheet, the map image."""
