@@ -47,6 +47,9 @@ bench: setup
 	cd backend && $(UV) run --frozen python ../bench/bench_delay.py --out ../bench/out
 	cd backend && $(UV) run --frozen python ../bench/bench_fusion.py
 
+bench-accuracy: setup
+	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py
+
 schema: setup
 	$(EARSHOT) schema --write
 
