@@ -6,9 +6,10 @@ exactly on a grid 1/U sample apart around the integer peak) followed by a parabo
 on that fine grid: a parabola through three *integer* lags of a PHAT peak is biased by
 up to about 0.1 sample, one through points 1/U apart is not.
 
-Several sources are found one after the other, CLEAN-style: the found peak's whole
-response (main lobe and side lobes, modelled from the window's own weighted spectrum)
-is subtracted, and its main lobe is barred, before the next peak is sought.
+Several sources are found one after the other, CLEAN-style: the found peak's response
+(main lobe and side lobes of a whitened source) is subtracted, and the lobe it stood on
+(at least the band's main lobe, and as far as the correlation stays positive) is barred,
+before the next peak is sought.
 """
 
 from __future__ import annotations
@@ -92,6 +93,7 @@ class PeakFinder:
             found.append((lag, score))
             residual -= self._response(lag, score)
             barred |= np.abs(self.lags - lag) < self.main_lobe_half_width
+            barred |= _positive_lobe(current, best)
             current = correlation(residual[np.newaxis], self.integer_steering)[0]
         found = self._jointly_refined(weighted, found)
         found.sort(key=lambda peak: -peak[1])
@@ -156,6 +158,24 @@ def noise_deviation(magnitude: npt.NDArray[np.floating], averaged_windows: int =
     """
     variance = HANN_NOISE_BANDWIDTH_BINS * float(np.sum(magnitude.astype(np.float64) ** 2)) / 2
     return float(np.sqrt(variance / max(1, averaged_windows)))
+
+
+def _positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:
+    """The lags around `peak` over which the correlation stays positive: its actual lobe.
+
+    A source whose energy sits low in the band (a voice) has a wider main lobe than the
+    flat-band model subtracted for it; its shoulders must not pass for other sources.
+    """
+    lobe = np.zeros(evidence.shape, dtype=bool)
+    positive = evidence > 0
+    low = peak
+    while low > 0 and positive[low - 1]:
+        low -= 1
+    high = peak
+    while high < evidence.size - 1 and positive[high + 1]:
+        high += 1
+    lobe[low : high + 1] = True
+    return lobe
 
 
 def _main_lobe_half_width(omega_rad: npt.NDArray[np.float64]) -> float:
