@@ -1,1 +1,1 @@
-"""What the team hands in: the victim export, the RoboCup pois sheet, the PDF sheet, the map image."""
+"""What the team hands in: victim export, RoboCup pois sheet, PDF sheet, map image."""

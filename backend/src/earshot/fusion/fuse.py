@@ -39,7 +39,9 @@ class _PoseGroup:
     low: npt.NDArray[np.float32]
     high: npt.NDArray[np.float32]
     hit: npt.NDArray[np.bool_]
+    silence: npt.NDArray[np.float32]
     readings: int = 0
+    heard: int = 0
 
 
 @dataclass
@@ -83,7 +85,11 @@ class Fusion:
             self.counts.ignored += 1
             return changed
         group = self._group
-        group.total += change.delta
+        if self.model.pose_mean and change.silent:
+            group.silence += change.delta
+        else:
+            group.total += change.delta
+            group.heard += 1
         if not self.model.pose_mean:
             np.clip(group.low + change.delta, self._low, self._high, out=group.low)
             np.clip(group.high + change.delta, self._low, self._high, out=group.high)
@@ -115,7 +121,9 @@ class Fusion:
         if self.model.pose_mean or group.readings == 1:
             # One clamped addition: the bounds are the model's own.
             if self.model.pose_mean:
-                group.total /= group.readings
+                heard = group.heard > 0
+                looks = np.float32(group.heard if heard else group.readings)
+                group.total = (group.total if heard else group.silence) / looks
             np.add(value, np.take(group.total, entry), out=value)
             np.clip(value, self._low, self._high, out=value)
         else:
@@ -144,6 +152,7 @@ class Fusion:
             low=np.full(entries, self._low, dtype=np.float32),
             high=np.full(entries, self._high, dtype=np.float32),
             hit=np.zeros(entries, dtype=bool),
+            silence=np.zeros(entries, dtype=np.float32),
         )
 
 

@@ -40,10 +40,14 @@ FloatArray = npt.NDArray[np.float32]
 
 @dataclass(frozen=True)
 class Change:
-    """What one reading does to each table entry: `delta`, and which entries are hits."""
+    """What one reading does to each table entry: `delta`, and which entries are hits.
+
+    `silent` marks a reading below the energy threshold T (nothing sounded).
+    """
 
     delta: FloatArray
     hit: npt.NDArray[np.bool_]
+    silent: bool = False
 
 
 @dataclass(frozen=True)
@@ -51,9 +55,11 @@ class SensorModel:
     """A named sensor model: its clamp bounds, its change table and its confidence scale.
 
     With `pose_mean`, the readings a robot takes from one pose count as one look: the
-    pose changes the map by their mean change (they share the pose's echoes and noise,
-    so they are not independent evidence). Without it, every reading counts, as in the
-    paper.
+    pose changes the map by the mean change of its readings that heard something (they
+    share the pose's echoes and noise, so they are not independent evidence; and the
+    sounds of victims come and go, so the silences between a voice's phrases or a
+    knocker's knocks say nothing against them), or, when every reading was silent, by
+    their mean. Without it, every reading counts, as in the paper.
     """
 
     name: SensorModelName
@@ -87,7 +93,8 @@ def _zone_change(
 ) -> Change | None:
     """The hard zone decision shared by the paper and log-odds models."""
     covered = table.covered
-    if measurement.energy_dbfs < params.energy_threshold_dbfs:
+    silent = measurement.energy_dbfs < params.energy_threshold_dbfs
+    if silent:
         hit = np.zeros(covered.shape, dtype=bool)
     elif measurement.detected:
         in_zone = np.zeros(len(table.sectors), dtype=bool)
@@ -96,7 +103,7 @@ def _zone_change(
     else:
         return None
     delta = np.where(hit, hit_delta, np.where(covered, miss_delta, 0.0)).astype(np.float32)
-    return Change(delta, hit)
+    return Change(delta, hit, silent)
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
@@ -122,7 +129,7 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     miss = logit(params.miss_probability)
     if measurement.energy_dbfs < params.energy_threshold_dbfs:
         delta = np.where(covered, miss, 0.0).astype(np.float32)
-        return Change(delta, np.zeros(covered.shape, dtype=bool))
+        return Change(delta, np.zeros(covered.shape, dtype=bool), silent=True)
     max_lag = table.geometry.max_integer_lag
     lags = np.nan_to_num(table.lag_samples, nan=0.0)
     evidence = np.interp(lags, np.arange(-max_lag, max_lag + 1), measurement.evidence)
