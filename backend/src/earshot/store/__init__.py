@@ -1,0 +1,34 @@
+"""The station's store: the only module that touches the database.
+
+Sessions, robots, poses, measurements with their evidence, parameter changes, operator
+decisions, LADAR maps and the archived audio index, in one SQLite file with a versioned
+schema. Everything here is a fact: written once, committed before the call returns.
+"""
+
+from earshot.store.records import (
+    ArchivedRecording,
+    Decision,
+    DecisionKind,
+    LadarMap,
+    ParameterChange,
+    RobotRecord,
+    SessionRecord,
+    SessionSettings,
+    StoreError,
+)
+from earshot.store.schema import SCHEMA_VERSION
+from earshot.store.store import Store
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "ArchivedRecording",
+    "Decision",
+    "DecisionKind",
+    "LadarMap",
+    "ParameterChange",
+    "RobotRecord",
+    "SessionRecord",
+    "SessionSettings",
+    "Store",
+    "StoreError",
+]

@@ -1,0 +1,236 @@
+"""The station's store: sessions, robots and their batches of poses and measurements.
+
+`Store` is the one class the rest of Earshot uses; the operator's facts (parameters,
+decisions, the LADAR map, the audio index) come from `MissionRecords`, the connection
+and its transactions from `Database`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from typing import Any, Literal
+
+import numpy as np
+
+from earshot.dsp.geometry import MicPositions
+from earshot.fusion.measurement import Measurement
+from earshot.poses import PoseTable
+from earshot.store import validate
+from earshot.store.codec import MEASUREMENT_COLUMNS, measurement_of_row, measurement_row
+from earshot.store.database import mics_of_json, now_text, row_id, time_of_text
+from earshot.store.mission import MissionRecords
+from earshot.store.records import RobotRecord, SessionRecord, SessionSettings, StoreError
+
+BatchKind = Literal["poses", "measurements"]
+
+_INSERT_MEASUREMENT = (
+    "INSERT INTO measurements (session_id, robot, batch_seq, "
+    + ", ".join(MEASUREMENT_COLUMNS)
+    + ") VALUES (?, ?, ?"
+    + ", ?" * len(MEASUREMENT_COLUMNS)
+    + ")"
+)
+_SELECT_MEASUREMENTS = (
+    "SELECT robot, "
+    + ", ".join(MEASUREMENT_COLUMNS)
+    + " FROM measurements WHERE session_id = ? ORDER BY id"
+)
+_SELECT_ROBOTS = """
+    SELECT r.robot, r.mics_m_json, max(b.received_at), count(b.seq), coalesce(max(b.seq), -1)
+    FROM robots AS r LEFT JOIN batches AS b USING (session_id, robot)
+    WHERE r.session_id = :session_id AND (:robot IS NULL OR r.robot = :robot)
+    GROUP BY r.rowid ORDER BY r.rowid
+"""
+
+
+class Store(MissionRecords):
+    """The facts of every session, in one SQLite file: open it with `Store.open(path)`.
+
+    Sessions, robots, batches, poses, measurements, parameter changes, operator decisions,
+    LADAR maps and the archived audio index. Every write is one transaction.
+    """
+
+    # Sessions and robots
+
+    def create_session(self, name: str, settings: SessionSettings | None = None) -> SessionRecord:
+        """Create a session named `name` (free text) with its mission settings."""
+        validate.text("session name", name)
+        settings = SessionSettings() if settings is None else settings
+        if not isinstance(settings, SessionSettings):
+            raise StoreError("settings must be SessionSettings")
+        created_at = now_text()
+        with self._writing() as db:
+            cursor = db.execute(
+                "INSERT INTO sessions (name, created_at, settings_json) VALUES (?, ?, ?)",
+                (name, created_at, settings.model_dump_json()),
+            )
+        return SessionRecord(row_id(cursor), name, time_of_text(created_at), settings)
+
+    def session(self, session_id: int) -> SessionRecord:
+        """The session `session_id`; StoreError if there is none."""
+        with self._lock:
+            self._require_session(session_id)
+            row = self._db.execute(
+                "SELECT id, name, created_at, settings_json FROM sessions WHERE id = ?",
+                (session_id,),
+            ).fetchone()
+        return _session_of_row(row)
+
+    def sessions(self) -> list[SessionRecord]:
+        """Every session, oldest first."""
+        with self._lock:
+            rows = self._db.execute(
+                "SELECT id, name, created_at, settings_json FROM sessions ORDER BY id"
+            ).fetchall()
+        return [_session_of_row(row) for row in rows]
+
+    def register_robot(self, session_id: int, robot: str, mics_m: MicPositions) -> RobotRecord:
+        """Add `robot` with its microphone positions (robot frame, m) to a session.
+
+        Registering it again with the same microphones changes nothing; with other
+        microphones it is refused (the stored measurements were made with the first).
+        """
+        validate.text("robot", robot)
+        mics_m = validate.mics(mics_m)
+        with self._writing() as db:
+            self._require_session(session_id)
+            known = self._robot_mics(session_id, robot)
+            if known is None:
+                db.execute(
+                    "INSERT INTO robots (session_id, robot, mics_m_json, registered_at) "
+                    "VALUES (?, ?, ?, ?)",
+                    (session_id, robot, json.dumps(mics_m), now_text()),
+                )
+            elif known != mics_m:
+                raise StoreError(f"robot {robot!r} is registered with mics_m {known}, not {mics_m}")
+        return self.robot(session_id, robot)
+
+    def robot(self, session_id: int, robot: str) -> RobotRecord:
+        """One robot of a session, with its batch counts; StoreError if it is not registered."""
+        with self._lock:
+            self._require_robot(session_id, robot)
+            return self._robot_records(session_id, robot)[0]
+
+    def robots(self, session_id: int) -> list[RobotRecord]:
+        """Every robot of a session in the order they were registered."""
+        with self._lock:
+            self._require_session(session_id)
+            return self._robot_records(session_id, None)
+
+    # Poses and measurements, in batches
+
+    def append_poses(self, session_id: int, robot: str, batch_seq: int, poses: PoseTable) -> bool:
+        """Store a batch of `robot`'s poses (robot clock, map frame) in one transaction.
+
+        Returns False, storing nothing, when batch `batch_seq` was stored before (a resend).
+        """
+        validate.integer("batch_seq", batch_seq, 0)
+        if not isinstance(poses, PoseTable):
+            raise StoreError("poses must be a PoseTable")
+        rows = [
+            (session_id, robot, batch_seq, *pose)
+            for pose in zip(
+                poses.t_s.tolist(),
+                poses.x_m.tolist(),
+                poses.y_m.tolist(),
+                poses.yaw_rad.tolist(),
+                strict=True,
+            )
+        ]
+        with self._writing() as db:
+            if not self._claim_batch(session_id, robot, batch_seq, "poses"):
+                return False
+            db.executemany(
+                "INSERT INTO poses (session_id, robot, batch_seq, t_s, x_m, y_m, yaw_rad) "
+                "VALUES (?, ?, ?, ?, ?, ?, ?)",
+                rows,
+            )
+        return True
+
+    def poses(self, session_id: int, robot: str) -> PoseTable | None:
+        """Every stored pose of `robot` by time (equal times in arrival order); None if none."""
+        with self._lock:
+            self._require_robot(session_id, robot)
+            rows = self._db.execute(
+                "SELECT t_s, x_m, y_m, yaw_rad FROM poses WHERE session_id = ? AND robot = ? "
+                "ORDER BY t_s, id",
+                (session_id, robot),
+            ).fetchall()
+        if not rows:
+            return None
+        table = np.array(rows, dtype=np.float64)
+        return PoseTable(table[:, 0], table[:, 1], table[:, 2], table[:, 3])
+
+    def append_measurements(
+        self, session_id: int, robot: str, batch_seq: int, measurements: Sequence[Measurement]
+    ) -> bool:
+        """Store a batch of `robot`'s measurements and the batch's number in one transaction.
+
+        Returns False, storing nothing, when batch `batch_seq` was stored before (a resend).
+        A batch may be empty (every observation of it lacked a pose): its number still counts.
+        """
+        validate.integer("batch_seq", batch_seq, 0)
+        validate.measurements(robot, measurements)
+        rows = [(session_id, robot, batch_seq, *measurement_row(m)) for m in measurements]
+        with self._writing() as db:
+            if not self._claim_batch(session_id, robot, batch_seq, "measurements"):
+                return False
+            db.executemany(_INSERT_MEASUREMENT, rows)
+        return True
+
+    def measurements(self, session_id: int) -> list[Measurement]:
+        """Every measurement of a session, of every robot, in the order they were stored."""
+        with self._lock:
+            self._require_session(session_id)
+            return [
+                measurement_of_row(row)
+                for row in self._db.execute(_SELECT_MEASUREMENTS, (session_id,))
+            ]
+
+    def _robot_records(self, session_id: int, robot: str | None) -> list[RobotRecord]:
+        """The robots of a session with their batch counts: all of them, or just `robot`."""
+        rows = self._db.execute(
+            _SELECT_ROBOTS, {"session_id": session_id, "robot": robot}
+        ).fetchall()
+        return [
+            RobotRecord(
+                robot=robot,
+                mics_m=mics_of_json(mics_json),
+                last_seen_at=None if last_seen is None else time_of_text(last_seen),
+                batches=batches,
+                missing_batches=highest_seq + 1 - batches,
+            )
+            for robot, mics_json, last_seen, batches, highest_seq in rows
+        ]
+
+    def _claim_batch(self, session_id: int, robot: str, batch_seq: int, kind: BatchKind) -> bool:
+        """Record batch `batch_seq` as received; False if it was already (a resend)."""
+        self._require_robot(session_id, robot)
+        cursor = self._db.execute(
+            "INSERT INTO batches (session_id, robot, seq, kind, received_at) "
+            "VALUES (?, ?, ?, ?, ?) ON CONFLICT (session_id, robot, seq) DO NOTHING",
+            (session_id, robot, batch_seq, kind, now_text()),
+        )
+        if cursor.rowcount == 1:
+            return True
+        (stored_kind,) = self._db.execute(
+            "SELECT kind FROM batches WHERE session_id = ? AND robot = ? AND seq = ?",
+            (session_id, robot, batch_seq),
+        ).fetchone()
+        if stored_kind != kind:
+            raise StoreError(
+                f"robot {robot!r} batch {batch_seq} was a batch of {stored_kind}, not of {kind}: "
+                "poses and observations share one sequence"
+            )
+        return False
+
+
+def _session_of_row(row: tuple[Any, ...]) -> SessionRecord:
+    session_id, name, created_at, settings_json = row
+    return SessionRecord(
+        session_id,
+        name,
+        time_of_text(created_at),
+        SessionSettings.model_validate_json(settings_json),
+    )

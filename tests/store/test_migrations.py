@@ -1,0 +1,88 @@
+"""The schema is versioned: migrated from nothing, step by step, never downgraded."""
+
+import sqlite3
+from contextlib import closing
+from pathlib import Path
+
+import pytest
+
+from earshot.store import SCHEMA_VERSION, Store, StoreError
+from earshot.store.schema import APPLICATION_ID, MIGRATIONS, migrate
+
+
+def pragma(path: Path, name: str) -> int:
+    with closing(sqlite3.connect(path)) as raw:
+        return int(raw.execute(f"PRAGMA {name}").fetchone()[0])
+
+
+def raw_connection(path: Path) -> sqlite3.Connection:
+    return sqlite3.connect(path, isolation_level=None)
+
+
+def test_an_empty_file_is_migrated_to_the_current_version(tmp_path: Path) -> None:
+    path = tmp_path / "earshot.db"
+    path.touch()
+    with Store.open(path) as store:
+        session = store.create_session("s")
+    assert pragma(path, "user_version") == SCHEMA_VERSION == len(MIGRATIONS)
+    assert pragma(path, "application_id") == APPLICATION_ID
+    with Store.open(path) as store:
+        assert store.sessions() == [session]
+
+
+def test_migrate_reports_the_version_it_found(tmp_path: Path) -> None:
+    with closing(raw_connection(tmp_path / "earshot.db")) as connection:
+        assert migrate(connection) == 0
+        assert migrate(connection) == SCHEMA_VERSION
+
+
+def test_a_later_migration_runs_on_the_data_of_the_earlier_ones(tmp_path: Path) -> None:
+    path = tmp_path / "earshot.db"
+    with Store.open(path) as store:
+        store.create_session("before")
+    extra = ("ALTER TABLE sessions ADD COLUMN site TEXT NOT NULL DEFAULT 'arena'",)
+    with closing(raw_connection(path)) as connection:
+        assert migrate(connection, (*MIGRATIONS, extra)) == SCHEMA_VERSION
+        assert connection.execute("SELECT name, site FROM sessions").fetchall() == [
+            ("before", "arena")
+        ]
+    assert pragma(path, "user_version") == SCHEMA_VERSION + 1
+
+
+def test_a_failing_migration_leaves_the_previous_version_whole(tmp_path: Path) -> None:
+    path = tmp_path / "earshot.db"
+    Store.open(path).close()
+    broken = ("CREATE TABLE half_done (x INTEGER)", "ALTER TABLE no_such_table ADD COLUMN y")
+    with closing(raw_connection(path)) as connection, pytest.raises(sqlite3.OperationalError):
+        migrate(connection, (*MIGRATIONS, broken))
+    assert pragma(path, "user_version") == SCHEMA_VERSION
+    with closing(sqlite3.connect(path)) as raw:
+        tables = {name for (name,) in raw.execute("SELECT name FROM sqlite_schema")}
+    assert "half_done" not in tables
+    assert "sessions" in tables
+
+
+def test_a_database_newer_than_the_code_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "earshot.db"
+    with Store.open(path) as store:
+        store.create_session("from the future")
+    with closing(raw_connection(path)) as connection:
+        connection.execute(f"PRAGMA user_version = {SCHEMA_VERSION + 1}")
+    with pytest.raises(StoreError, match=f"schema version {SCHEMA_VERSION + 1}, newer"):
+        Store.open(path)
+    assert pragma(path, "user_version") == SCHEMA_VERSION + 1
+
+
+def test_another_programs_database_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "other.db"
+    with closing(raw_connection(path)) as connection:
+        connection.execute("CREATE TABLE notes (text TEXT)")
+    with pytest.raises(StoreError, match="not an Earshot store"):
+        Store.open(path)
+
+
+def test_a_file_that_is_not_a_database_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "earshot.db"
+    path.write_bytes(b"this is a victim sheet, not a database" * 100)
+    with pytest.raises(StoreError, match="cannot be used as a store"):
+        Store.open(path)
