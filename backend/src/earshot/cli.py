@@ -114,6 +114,23 @@ def replay(
 
 
 @app.command()
+def simulate(
+    scenario: Annotated[Path, typer.Argument(help="Scenario file (YAML or JSON).")],
+    out: Annotated[Path, typer.Option("--out", help="Write the session bundle here.")],
+) -> None:
+    """Simulate a scenario into a session bundle, with its truth in truth.json beside it."""
+    from earshot.sim.mission import simulate_command
+    from earshot.sim.scenario import ScenarioError
+
+    try:
+        lines = simulate_command(scenario, out)
+    except (ScenarioError, FileExistsError) as error:
+        fail(str(error))
+    for line in lines:
+        typer.echo(line)
+
+
+@app.command()
 def figures(
     out_dir: Annotated[Path, typer.Argument(help="Directory for the PNGs (made if missing).")],
 ) -> None:
