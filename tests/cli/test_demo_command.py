@@ -10,14 +10,14 @@ from earshot.sim.demo_mission import STOPS, VICTIM_M
 RunEarshot = Callable[..., subprocess.CompletedProcess[str]]
 
 
-def test_demo_hears_the_victim_from_every_stop_and_triangulates_it(
+def test_demo_hears_the_victim_from_every_stop_and_maps_it(
     run_earshot: RunEarshot, tmp_path: Path
 ) -> None:
     out = tmp_path / "demo-bundle"
     result = run_earshot("demo", "--out", out)
     assert result.returncode == 0, result.stderr
     assert result.stdout.count(".wav") == len(STOPS)
-    match = re.search(r"Heard from x = ([-\d.]+) m, y = ([-\d.]+) m", result.stdout)
+    match = re.search(r"candidate 1 at x = ([-\d.]+) m, y = ([-\d.]+) m", result.stdout)
     assert match, result.stdout
     x_m, y_m = float(match[1]), float(match[2])
     assert math.hypot(x_m - VICTIM_M[0], y_m - VICTIM_M[1]) < 0.3

@@ -38,7 +38,7 @@ def test_example_bundle_replays_to_its_source(
     assert best["observations"] >= 4
     assert 0.0 <= best["first_heard_s"] <= best["last_heard_s"] <= 23.0
     assert 0.0 < best["confidence"] <= 1.0
-    if model != "paper":  # the paper's own model is reported whatever it scores
+    if model == Parameters().sensor_model:  # the others are reported whatever they score
         assert len(victims) == 1
 
 

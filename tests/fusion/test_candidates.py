@@ -78,13 +78,13 @@ def test_two_simultaneous_sources_are_two_candidates(model: str, within_m: float
 
 
 def test_the_touch_filter_and_triangulation_filter_remove_single_pose_areas() -> None:
-    params = Parameters(sensor_model="paper", touch_min=1, require_triangulation=False)
+    params = Parameters(sensor_model="paper", touch_min=1, hits_min=1, require_triangulation=False)
     fusion = Fusion(GRID, params)
     pose = (0.0, 0.5, facing((0.0, 0.5), SOURCES[0]))
     fusion.add_all([reading(pose, [SOURCES[0]], t) for t in range(8)])
     assert find_regions(fusion.layers, params)  # one pose alone makes a region
-    strict = params.model_copy(update={"touch_min": 2, "require_triangulation": True})
-    assert find_regions(fusion.layers, strict) == []
+    for strict in ({"touch_min": 2}, {"hits_min": 2}, {"require_triangulation": True}):
+        assert find_regions(fusion.layers, params.model_copy(update=strict)) == []
 
 
 def region(x: float, y: float) -> Region:

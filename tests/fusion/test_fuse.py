@@ -27,14 +27,18 @@ def reading(
     """A synthetic reading of a 20 cm pair facing `facing_rad`, hearing `source` exactly."""
     pair = PairGeometry(0.2, facing_rad + math.pi / 2, (x, y), 48000.0, 343.0)
     lags: tuple[float, ...] = ()
+    integer_lags = np.arange(-pair.max_integer_lag, pair.max_integer_lag + 1)
+    evidence = np.zeros(integer_lags.size, dtype=np.float32)
     if source is not None:
         lags = (pair.lag_samples_of_direction(math.atan2(source[1] - y, source[0] - x)),)
+        # The evidence a clear source leaves: a peak 10 noise deviations high.
+        evidence = (10.0 * np.maximum(0.0, 1.0 - np.abs(integer_lags - lags[0]))).astype(np.float32)
     return Measurement(
         robot=robot,
         t_s=t_s,
         pair=pair,
         energy_dbfs=energy_dbfs,
-        evidence=np.zeros(2 * pair.max_integer_lag + 1, dtype=np.float32),
+        evidence=evidence,
         noise_deviation=1.0,
         peak_lags_samples=lags,
         peak_scores=(0.9,) * len(lags),

@@ -1,4 +1,4 @@
-"""`earshot demo`: simulate a mission, then show its bearings and where the victim is heard from."""
+"""`earshot demo`: simulate a mission, show its bearings, and where the map puts the victim."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from earshot.audio.bundle import open_bundle
 from earshot.audio.bundle_writer import write_bundle
 from earshot.bearings import bearing_records
 from earshot.params import Parameters
+from earshot.replay import Replay, replay
 from earshot.sim.demo_mission import SPEED_OF_SOUND_M_S, demo_mission
-from earshot.triangulation import Fix, triangulate_zones
 
 
 @dataclass(frozen=True)
@@ -31,10 +31,11 @@ class HeardFrom:
     score: float
 
 
-def run_demo(directory: Path, params: Parameters, console: Console, seed: int = 7) -> Fix | None:
+def run_demo(directory: Path, params: Parameters, console: Console, seed: int = 7) -> Replay:
     """Simulate the demo mission into `directory`, replay it and print what it heard.
 
-    Returns the triangulated fix of the victim (None if too few stops heard it).
+    Prints each stop's bearing, then the victim candidates of the fused map; returns
+    the replay.
     """
     mission = demo_mission(seed)
     write_bundle(directory, "demo", [mission.robot], SPEED_OF_SOUND_M_S)
@@ -60,20 +61,23 @@ def run_demo(directory: Path, params: Parameters, console: Console, seed: int = 
                 score=best["score"],
             )
         )
-    fix = triangulate_zones([(h.x_m, h.y_m) for h in heard], [h.world_rad for h in heard])
     console.print(f"Simulated bundle: {directory}")
     console.print(_bearing_table(heard))
+    result = replay(bundle, params)
     victim_x, victim_y = mission.victim_m
-    if fix is None:
-        console.print("[red]Too few stops heard the victim to triangulate.[/red]")
-    else:
-        error_m = math.hypot(fix.x_m - victim_x, fix.y_m - victim_y)
+    console.print(
+        f"The simulated victim is at x = {victim_x:.2f} m, y = {victim_y:.2f} m. "
+        f"The {params.sensor_model} map of {result.fusion.counts.poses} poses holds "
+        f"{len(result.candidates)} candidate(s):"
+    )
+    for tracked in result.candidates:
+        region = tracked.region
+        error_m = math.hypot(region.x_m - victim_x, region.y_m - victim_y)
         console.print(
-            f"Heard from x = {fix.x_m:.2f} m, y = {fix.y_m:.2f} m "
-            f"(rays within {fix.rms_m:.2f} m RMS); the simulated victim is at "
-            f"x = {victim_x:.2f} m, y = {victim_y:.2f} m, {error_m:.2f} m away."
+            f"  candidate {tracked.id} at x = {region.x_m:.2f} m, y = {region.y_m:.2f} m, "
+            f"confidence {region.confidence:.2f}, {error_m:.2f} m from the victim"
         )
-    return fix
+    return result
 
 
 def _bearing_table(heard: list[HeardFrom]) -> Table:

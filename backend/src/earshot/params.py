@@ -79,6 +79,13 @@ class Parameters(BaseModel):
         description="Smallest peak, in noise deviations of the correlation, that is a source.",
         json_schema_extra=_unit("σ"),
     )
+    secondary_peak_ratio_min: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="A further peak counts only at this share of the first (echoes are weaker).",
+        json_schema_extra=_unit(""),
+    )
     max_sources: int = Field(
         3,
         ge=1,
@@ -208,12 +215,33 @@ class Parameters(BaseModel):
         description="A candidate cell must be a true triangulation (hit from two world sectors).",
         json_schema_extra=_unit(""),
     )
+    hits_min: int = Field(
+        2,
+        ge=1,
+        le=1000,
+        description="Poses whose readings must have incremented a candidate cell.",
+        json_schema_extra=_unit("poses"),
+    )
+    triangulation_sector_gap: int = Field(
+        2,
+        ge=1,
+        le=12,
+        description="World sector IDs this far apart make a true triangulation (the paper: 1).",
+        json_schema_extra=_unit("sectors"),
+    )
     candidate_confidence_min: float = Field(
         0.5,
         ge=0.0,
         le=1.0,
         description="A cell joins a candidate region when its confidence reaches this.",
         json_schema_extra=_unit(""),
+    )
+    candidate_area_min_m2: float = Field(
+        0.02,
+        ge=0.0,
+        le=100.0,
+        description="Smaller regions are slivers where beams graze (two 7.5° beams at 1 m: 0.02).",
+        json_schema_extra=_unit("m²"),
     )
     merge_radius_m: float = Field(
         0.5,

@@ -51,6 +51,7 @@ class DelayEstimator:
             params.upsampling,
             params.max_sources,
             params.peak_significance_min,
+            params.secondary_peak_ratio_min,
         )
 
     def observe(self, block: Block) -> list[Observation]:

@@ -49,6 +49,7 @@ class PeakFinder:
         upsampling: int,
         max_sources: int,
         significance_min: float,
+        secondary_ratio_min: float = 0.0,
     ) -> None:
         """Prepare the steering matrices for the band's bins (ω in radians per sample)."""
         self.omega_rad = omega_rad
@@ -62,6 +63,7 @@ class PeakFinder:
         self._fine_steering = steering(omega_rad, self._fine_offsets)
         self.max_sources = max_sources
         self.significance_min = significance_min
+        self.secondary_ratio_min = secondary_ratio_min
         self.main_lobe_half_width = _main_lobe_half_width(omega_rad)
 
     def evidence(self, weighted: ComplexArray) -> RealArray:
@@ -75,7 +77,8 @@ class PeakFinder:
 
         `weighted` is the normalised weighted spectrum and `evidence` its correlation at
         the integer lags. A peak counts when it stands `significance_min` times the
-        `noise_deviation` of the correlation high (see `noise_deviation`).
+        `noise_deviation` of the correlation high (see `noise_deviation`), and a further
+        peak when it also reaches `secondary_ratio_min` of the first.
         """
         min_score = self.significance_min * noise_deviation
         residual = weighted.astype(np.complex64, copy=True)
@@ -88,7 +91,7 @@ class PeakFinder:
             if not open_evidence[best] >= min_score:
                 break
             lag, score = self._refine(residual, float(self.lags[best]))
-            if score < min_score:
+            if score < min_score or (found and score < self.secondary_ratio_min * found[0][1]):
                 break
             found.append((lag, score))
             residual -= self._response(lag, score)
@@ -158,6 +161,46 @@ def noise_deviation(magnitude: npt.NDArray[np.floating], averaged_windows: int =
     """
     variance = HANN_NOISE_BANDWIDTH_BINS * float(np.sum(magnitude.astype(np.float64) ** 2)) / 2
     return float(np.sqrt(variance / max(1, averaged_windows)))
+
+
+def evidence_peaks(
+    evidence: RealArray,
+    noise_deviation: float,
+    max_lag_samples: float,
+    significance_min: float,
+    max_sources: int,
+    secondary_ratio_min: float,
+) -> tuple[tuple[float, float], ...]:
+    """Peaks (lag in samples, score) of correlation evidence given at the integer lags only.
+
+    For evidence averaged over readings, where no spectrum is left to refine on: each
+    peak is a local maximum standing `significance_min` noise deviations high, placed to
+    a sub-sample lag by a parabola through its neighbours (the band-limited correlation
+    is smooth at the sample scale), and the positive lobe it stands on is barred. A
+    further peak must reach `secondary_ratio_min` of the first.
+    """
+    max_integer_lag = (evidence.size - 1) // 2
+    lags = np.arange(-max_integer_lag, max_integer_lag + 1, dtype=np.float64)
+    barred = np.zeros(evidence.shape, dtype=bool)
+    found: list[tuple[float, float]] = []
+    while len(found) < max_sources:
+        open_evidence = np.where(barred, -np.inf, evidence)
+        best = int(np.argmax(open_evidence))
+        score = float(open_evidence[best])
+        floor = significance_min * noise_deviation
+        if found:
+            floor = max(floor, secondary_ratio_min * found[0][1])
+        if not score >= floor:
+            break
+        lag = lags[best]
+        if 0 < best < evidence.size - 1:
+            left, right = float(evidence[best - 1]), float(evidence[best + 1])
+            curvature = left - 2.0 * score + right
+            if left <= score >= right and curvature < 0.0:
+                lag += 0.5 * (left - right) / curvature
+        found.append((float(np.clip(lag, -max_lag_samples, max_lag_samples)), score))
+        barred |= _positive_lobe(evidence, best) | (np.abs(lags - lag) < 2.0)
+    return tuple(found)
 
 
 def _positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:

@@ -46,13 +46,19 @@ def candidate_cells(layers: Layers, params: Parameters) -> npt.NDArray[np.bool_]
     confidence = SENSOR_MODELS[params.sensor_model].confidence(layers.value, params)
     mask = (confidence >= params.candidate_confidence_min) & (confidence > 0)
     mask &= layers.touches >= params.touch_min
+    mask &= layers.hits >= params.hits_min
     if params.require_triangulation:
         mask &= layers.triangulated
     return mask
 
 
 def find_regions(layers: Layers, params: Parameters) -> list[Region]:
-    """Every connected region of candidate cells, the most confident first."""
+    """The candidate regions, most confident first.
+
+    Connected regions of candidate cells, without slivers smaller than
+    `candidate_area_min_m2`, and of regions within `merge_radius_m` of a more confident
+    one only that one.
+    """
     mask = candidate_cells(layers, params)
     labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
     if count == 0:
@@ -83,7 +89,21 @@ def find_regions(layers: Layers, params: Parameters) -> list[Region]:
             )
         )
     regions.sort(key=lambda region: -region.confidence)
-    return regions
+    return suppress_neighbours(
+        [r for r in regions if r.area_m2 >= params.candidate_area_min_m2], params.merge_radius_m
+    )
+
+
+def suppress_neighbours(regions: list[Region], radius_m: float) -> list[Region]:
+    """Keep, of regions closer than `radius_m`, only the most confident (one source, one candidate).
+
+    `regions` must come most confident first.
+    """
+    kept: list[Region] = []
+    for region in regions:
+        if all(math.hypot(region.x_m - k.x_m, region.y_m - k.y_m) > radius_m for k in kept):
+            kept.append(region)
+    return kept
 
 
 @dataclass(frozen=True)

@@ -5,10 +5,13 @@ first and applied to the cells in one pass. The composition is exact: a clamped
 addition x ↦ clip(x + d, lo, hi) followed by another is again a clamped addition, so the
 readings of a pose fold into one (sum, low, high) per table entry and every cell ends
 exactly where reading-by-reading updates would have left it. Models that count a pose
-as one look (`SensorModel.pose_mean`) apply the mean change of its readings instead.
+as one look (`SensorModel.pose_mean`) apply the change of the pose's one reading
+(`measurement.pose_reading`) instead.
 The touch count grows by one per pose (readings from one place are one look, not
 independent evidence), and the true-triangulation flag compares world sector IDs
-across poses, as the paper's does.
+across poses, as the paper's does (with a gap of `triangulation_sector_gap` sectors: 1
+is the paper's rule; 2, the default, keeps neighbouring sectors of nearly the same
+bearing from counting as two looks).
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import numpy.typing as npt
 
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, NO_SECTOR, GridGeometry, Layers, Rect
-from earshot.fusion.measurement import Measurement
+from earshot.fusion.measurement import Measurement, pose_reading
 from earshot.fusion.sensor_models import SENSOR_MODELS
 from earshot.params import Parameters
 
@@ -39,9 +42,8 @@ class _PoseGroup:
     low: npt.NDArray[np.float32]
     high: npt.NDArray[np.float32]
     hit: npt.NDArray[np.bool_]
-    silence: npt.NDArray[np.float32]
     readings: int = 0
-    heard: int = 0
+    pending: list[Measurement] = field(default_factory=list)
 
 
 @dataclass
@@ -65,6 +67,7 @@ class Fusion:
         self.layers = Layers(grid)
         self.counts = FusionCounts()
         self._low, self._high = self.model.bounds(params)
+        self._gap = params.triangulation_sector_gap
         self._group: _PoseGroup | None = None
 
     def add(self, measurement: Measurement) -> Rect:
@@ -80,24 +83,27 @@ class Fusion:
         if self._group is None or self._group.key != key:
             changed = self.flush()
             self._group = self._open_group(key, measurement, table)
-        change = self.model.change(measurement, table, self.params)
+        if self.model.pose_mean:
+            self._group.pending.append(measurement)
+            return changed
+        self._compose(measurement)
+        return changed
+
+    def _compose(self, measurement: Measurement) -> None:
+        """Fold one reading's change into the pose in progress."""
+        assert self._group is not None
+        change = self.model.change(measurement, self._group.table, self.params)
         if change is None:
             self.counts.ignored += 1
-            return changed
+            return
         group = self._group
-        if self.model.pose_mean and change.silent:
-            group.silence += change.delta
-        else:
-            group.total += change.delta
-            group.heard += 1
-        if not self.model.pose_mean:
-            np.clip(group.low + change.delta, self._low, self._high, out=group.low)
-            np.clip(group.high + change.delta, self._low, self._high, out=group.high)
+        group.total += change.delta
+        np.clip(group.low + change.delta, self._low, self._high, out=group.low)
+        np.clip(group.high + change.delta, self._low, self._high, out=group.high)
         group.hit |= change.hit
         group.readings += 1
         self.counts.fused += 1
         self.counts.robots.add(measurement.robot)
-        return changed
 
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
@@ -108,6 +114,8 @@ class Fusion:
 
     def flush(self) -> Rect:
         """Apply the readings of the pose in progress; returns the cells it changed."""
+        if self._group is not None and self._group.pending:
+            self._compose(pose_reading(self._group.pending, self.params))
         group, self._group = self._group, None
         if group is None or group.readings == 0 or group.footprint.rect.empty:
             if group is not None and group.readings and group.footprint.rect.empty:
@@ -118,12 +126,8 @@ class Fusion:
         window = (slice(rect.row0, rect.row1), slice(rect.col0, rect.col1))
         entry = group.footprint.entry
         value = self.layers.value[window]
-        if self.model.pose_mean or group.readings == 1:
+        if group.readings == 1:
             # One clamped addition: the bounds are the model's own.
-            if self.model.pose_mean:
-                heard = group.heard > 0
-                looks = np.float32(group.heard if heard else group.readings)
-                group.total = (group.total if heard else group.silence) / looks
             np.add(value, np.take(group.total, entry), out=value)
             np.clip(value, self._low, self._high, out=value)
         else:
@@ -135,9 +139,12 @@ class Fusion:
         stored = self.layers.sector_id[window]
         world_sector = group.footprint.world_sector
         self.layers.triangulated[window] |= (
-            incremented & (stored != NO_SECTOR) & (stored != world_sector)
+            incremented
+            & (stored != NO_SECTOR)
+            & (_sector_distance(stored, world_sector, group.table.world_sectors) >= self._gap)
         )
         np.copyto(stored, world_sector, where=incremented)
+        self.layers.hits[window] += incremented
         return rect
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
@@ -152,8 +159,16 @@ class Fusion:
             low=np.full(entries, self._low, dtype=np.float32),
             high=np.full(entries, self._high, dtype=np.float32),
             hit=np.zeros(entries, dtype=bool),
-            silence=np.zeros(entries, dtype=np.float32),
         )
+
+
+def _sector_distance(
+    a: npt.NDArray[np.int16], b: npt.NDArray[np.int16], sectors: int
+) -> npt.NDArray[np.int16]:
+    """How many world sectors apart two IDs are, round the semicircle (0 and the last meet)."""
+    gap = np.abs(a.astype(np.int16) - b)
+    distance: npt.NDArray[np.int16] = np.minimum(gap, sectors - gap)
+    return distance
 
 
 def _group_key(measurement: Measurement, grid: GridGeometry) -> GroupKey:

@@ -9,6 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+BOUNDARY_TOLERANCE = 1e-6
+"""Fraction of a cell within which a point counts as on the boundary."""
+
 NO_SECTOR = -1
 """World sector ID of a cell no reading has incremented yet."""
 
@@ -47,10 +50,14 @@ class GridGeometry:
         return cls(col0 * cell_m, row0 * cell_m, cell_m, max(1, col1 - col0), max(1, row1 - row0))
 
     def cell_of(self, x_m: float, y_m: float) -> tuple[int, int]:
-        """(row, column) of the cell holding the point (may lie outside the grid)."""
+        """(row, column) of the cell holding the point (may lie outside the grid).
+
+        A point on a cell boundary (within float rounding) belongs to the upper cell,
+        so that 1.8 and 1.8000000000000003 land in the same cell.
+        """
         return (
-            math.floor((y_m - self.origin_y_m) / self.cell_m),
-            math.floor((x_m - self.origin_x_m) / self.cell_m),
+            math.floor((y_m - self.origin_y_m) / self.cell_m + BOUNDARY_TOLERANCE),
+            math.floor((x_m - self.origin_x_m) / self.cell_m + BOUNDARY_TOLERANCE),
         )
 
     def centers_x_m(self) -> npt.NDArray[np.float64]:
@@ -102,6 +109,8 @@ class Layers:
     readings covered the cell; `sector_id`: the world angular sector ID of the last
     increment (`NO_SECTOR` before any); `triangulated`: the true-triangulation flag,
     set when a cell is incremented from a world sector other than the stored one.
+    Beyond the paper, `hits` counts the poses whose readings incremented the cell: two
+    bearings always cross somewhere, a third through the same place confirms it.
     """
 
     def __init__(self, geometry: GridGeometry) -> None:
@@ -112,3 +121,4 @@ class Layers:
         self.touches = np.zeros(shape, dtype=np.uint16)
         self.sector_id = np.full(shape, NO_SECTOR, dtype=np.int16)
         self.triangulated = np.zeros(shape, dtype=bool)
+        self.hits = np.zeros(shape, dtype=np.uint16)

@@ -16,7 +16,9 @@ import numpy as np
 
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import evidence_peaks
 from earshot.dsp.spectra import RealArray
+from earshot.params import Parameters
 from earshot.poses import PoseTable
 
 
@@ -93,3 +95,38 @@ def join_poses(
             )
         )
     return JoinedMeasurements(measurements, unposed)
+
+
+def pose_reading(readings: list[Measurement], params: Parameters) -> Measurement:
+    """What a robot heard from one pose, as one reading: its loud readings' mean evidence.
+
+    The readings are one robot's from one place. Averaging the evidence of those whose
+    energy reaches the threshold T lowers the noise floor by the square root of their
+    number, so that a voice in a reverberant room, too weak for any single window,
+    stands out; the peaks are sought again in that mean. With no loud reading, the pose
+    is silent (its loudest reading stands for it).
+    """
+    loud = [m for m in readings if m.energy_dbfs >= params.energy_threshold_dbfs]
+    middle = readings[len(readings) // 2]
+    if not loud:
+        loudest = max(readings, key=lambda m: m.energy_dbfs)
+        return replace(loudest, t_s=middle.t_s, peak_lags_samples=(), peak_scores=())
+    evidence = np.mean([m.evidence for m in loud], axis=0).astype(np.float32)
+    deviation = math.sqrt(sum(m.noise_deviation**2 for m in loud)) / len(loud)
+    peaks = evidence_peaks(
+        evidence,
+        deviation,
+        middle.pair.max_lag_samples,
+        params.peak_significance_min,
+        params.max_sources,
+        params.secondary_peak_ratio_min,
+    )
+    mean_power = sum(10.0 ** (m.energy_dbfs / 10.0) for m in loud) / len(loud)
+    return replace(
+        middle,
+        energy_dbfs=10.0 * math.log10(mean_power),
+        evidence=evidence,
+        noise_deviation=deviation,
+        peak_lags_samples=tuple(lag for lag, _ in peaks),
+        peak_scores=tuple(score for _, score in peaks),
+    )

@@ -40,26 +40,20 @@ FloatArray = npt.NDArray[np.float32]
 
 @dataclass(frozen=True)
 class Change:
-    """What one reading does to each table entry: `delta`, and which entries are hits.
-
-    `silent` marks a reading below the energy threshold T (nothing sounded).
-    """
+    """What one reading does to each table entry: `delta`, and which entries are hits."""
 
     delta: FloatArray
     hit: npt.NDArray[np.bool_]
-    silent: bool = False
 
 
 @dataclass(frozen=True)
 class SensorModel:
     """A named sensor model: its clamp bounds, its change table and its confidence scale.
 
-    With `pose_mean`, the readings a robot takes from one pose count as one look: the
-    pose changes the map by the mean change of its readings that heard something (they
-    share the pose's echoes and noise, so they are not independent evidence; and the
-    sounds of victims come and go, so the silences between a voice's phrases or a
-    knocker's knocks say nothing against them), or, when every reading was silent, by
-    their mean. Without it, every reading counts, as in the paper.
+    With `pose_mean`, the readings a robot takes from one pose count as one look (see
+    `measurement.pose_reading`): they share the pose's echoes and noise, so they are
+    not independent evidence, and their mean evidence holds a weak source that no
+    single window does. Without it, every reading counts, as in the paper.
     """
 
     name: SensorModelName
@@ -93,8 +87,7 @@ def _zone_change(
 ) -> Change | None:
     """The hard zone decision shared by the paper and log-odds models."""
     covered = table.covered
-    silent = measurement.energy_dbfs < params.energy_threshold_dbfs
-    if silent:
+    if measurement.energy_dbfs < params.energy_threshold_dbfs:
         hit = np.zeros(covered.shape, dtype=bool)
     elif measurement.detected:
         in_zone = np.zeros(len(table.sectors), dtype=bool)
@@ -103,7 +96,7 @@ def _zone_change(
     else:
         return None
     delta = np.where(hit, hit_delta, np.where(covered, miss_delta, 0.0)).astype(np.float32)
-    return Change(delta, hit, silent)
+    return Change(delta, hit)
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
@@ -129,7 +122,7 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     miss = logit(params.miss_probability)
     if measurement.energy_dbfs < params.energy_threshold_dbfs:
         delta = np.where(covered, miss, 0.0).astype(np.float32)
-        return Change(delta, np.zeros(covered.shape, dtype=bool), silent=True)
+        return Change(delta, np.zeros(covered.shape, dtype=bool))
     max_lag = table.geometry.max_integer_lag
     lags = np.nan_to_num(table.lag_samples, nan=0.0)
     evidence = np.interp(lags, np.arange(-max_lag, max_lag + 1), measurement.evidence)

@@ -24,8 +24,10 @@ VICTIM_M = (4.6, 2.7)
 STOPS = (
     Pose(1.0, 1.0, 0.35),
     Pose(1.2, 4.6, -0.2),
-    Pose(6.8, 0.8, 2.1),
+    Pose(4.0, 5.6, -1.2),
     Pose(7.5, 4.4, -2.9),
+    Pose(6.8, 0.8, 2.1),
+    Pose(3.6, 0.2, 1.9),
 )
 """Where the robot stops to listen: poses in the map frame (m, m, rad)."""
 
@@ -38,7 +40,7 @@ class DemoMission:
     victim_m: tuple[float, float]
 
 
-def demo_mission(seed: int = 7, snr_db: float = 10.0) -> DemoMission:
+def demo_mission(seed: int = 7, snr_db: float = 20.0) -> DemoMission:
     """Simulate the demo: a voice heard from every stop at `snr_db`, with white sensor noise."""
     rng = np.random.default_rng(seed)
     frames = round(LISTEN_S * SAMPLE_RATE_HZ)
