@@ -1,0 +1,71 @@
+import math
+
+import numpy as np
+import pytest
+
+from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import evidence_peaks
+from earshot.fusion.measurement import Measurement, pose_reading
+from earshot.params import Parameters
+
+PAIR = PairGeometry(0.2, math.pi / 2, (1.0, 2.0), 48000.0, 343.0)
+LAGS = np.arange(-PAIR.max_integer_lag, PAIR.max_integer_lag + 1)
+
+
+def bump(lag: float, height: float) -> np.ndarray:
+    """A band-limited-looking peak: a raised cosine two lags wide either side."""
+    return height * np.clip(np.cos((LAGS - lag) * math.pi / 4), 0, None) * (np.abs(LAGS - lag) < 2)
+
+
+def window(evidence: np.ndarray, energy_dbfs: float = -30.0, t_s: float = 0.0) -> Measurement:
+    return Measurement(
+        robot="r1",
+        t_s=t_s,
+        pair=PAIR,
+        energy_dbfs=energy_dbfs,
+        evidence=evidence.astype(np.float32),
+        noise_deviation=0.06,
+        peak_lags_samples=(),
+        peak_scores=(),
+    )
+
+
+def test_a_source_too_weak_for_any_window_stands_out_in_the_pose() -> None:
+    rng = np.random.default_rng(4)
+    params = Parameters()
+    windows = [
+        window(bump(7.3, 0.15) + rng.normal(0, 0.06, LAGS.size), t_s=i * 0.25) for i in range(16)
+    ]
+    singles = [
+        evidence_peaks(w.evidence, w.noise_deviation, PAIR.max_lag_samples, 4.0, 3, 0.5)
+        for w in windows
+    ]
+    assert sum(bool(p) and abs(p[0][0] - 7.3) < 1 for p in singles) < 8
+    reading = pose_reading(windows, params)
+    assert reading.noise_deviation == pytest.approx(0.06 / 4)
+    assert reading.peak_lags_samples[0] == pytest.approx(7.3, abs=0.5)
+    assert reading.t_s == windows[8].t_s
+
+
+def test_silent_windows_are_left_out_and_an_all_silent_pose_is_silent() -> None:
+    params = Parameters()
+    loud = window(bump(-5.0, 0.9), energy_dbfs=-30.0)
+    quiet = window(bump(12.0, 0.9), energy_dbfs=-90.0)
+    reading = pose_reading([quiet, loud, quiet], params)
+    assert reading.peak_lags_samples == pytest.approx((-5.0,), abs=0.3)
+    assert reading.energy_dbfs == pytest.approx(-30.0)
+    silent = pose_reading([quiet, quiet], params)
+    assert silent.peak_lags_samples == ()
+    assert silent.energy_dbfs < params.energy_threshold_dbfs
+
+
+def test_evidence_peaks_finds_separate_sources_but_not_shoulders_or_echoes() -> None:
+    evidence = bump(-10.0, 0.8) + bump(9.6, 0.6)
+    peaks = evidence_peaks(evidence, 0.05, PAIR.max_lag_samples, 4.0, 3, 0.5)
+    assert [round(lag) for lag, _ in peaks] == [-10, 10]
+    assert peaks[1][0] == pytest.approx(9.6, abs=0.2)
+    echo = bump(-10.0, 0.8) + bump(9.6, 0.3)  # below half the direct sound
+    assert len(evidence_peaks(echo, 0.05, PAIR.max_lag_samples, 4.0, 3, 0.5)) == 1
+    wide = 0.8 * np.clip(1 - np.abs(LAGS - 3) / 8, 0, None)  # one wide lobe, no second source
+    assert len(evidence_peaks(wide, 0.05, PAIR.max_lag_samples, 4.0, 3, 0.0)) == 1
+    assert evidence_peaks(0.1 * evidence, 0.05, PAIR.max_lag_samples, 4.0, 3, 0.5) == ()
