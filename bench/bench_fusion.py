@@ -107,8 +107,8 @@ def main() -> None:
         "stop & listen /s",
         "moving /s",
         f"re-fuse {refuse_count:,} s",
-        "memory floor /s (moving)",
-        "moving / floor",
+        "memory bound /s (moving)",
+        "moving: share of bound",
     ):
         table.add_column(column, justify="right")
     floor_s = memory_floor_s(len(moving))
