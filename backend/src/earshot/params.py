@@ -108,11 +108,18 @@ class Parameters(BaseModel):
         json_schema_extra=_unit("rad"),
     )
     focus_half_angle_rad: float = Field(
-        math.radians(60.0),
+        math.radians(75.0),
         gt=0.0,
         le=math.pi / 2,
-        description="Readings farther than this from the pair's broadside are too coarse to use.",
+        description="Readings farther from the broadside are too coarse (at 75° a lag spans 8°).",
         json_schema_extra=_unit("rad"),
+    )
+    lag_uncertainty_samples: float = Field(
+        1.0,
+        ge=0.0,
+        le=10.0,
+        description="Lag error of a reading in echoes: centred zones widen to its angle.",
+        json_schema_extra=_unit("samples"),
     )
     sensor_model: SensorModelName = Field(
         "log-odds",

@@ -18,7 +18,7 @@ import scipy.ndimage
 from earshot.fusion.footprint import lag_table
 from earshot.fusion.grid import Layers
 from earshot.fusion.measurement import Measurement
-from earshot.fusion.sensor_models import SENSOR_MODELS, detected_sectors
+from earshot.fusion.sensor_models import SENSOR_MODELS, detected_sectors, zone_holds
 from earshot.params import Parameters
 
 EIGHT_NEIGHBOURS = np.ones((3, 3), dtype=bool)
@@ -52,12 +52,16 @@ def candidate_cells(layers: Layers, params: Parameters) -> npt.NDArray[np.bool_]
     return mask
 
 
-def find_regions(layers: Layers, params: Parameters) -> list[Region]:
+def find_regions(
+    layers: Layers, params: Parameters, looks: list[Measurement] | None = None
+) -> list[Region]:
     """The candidate regions, most confident first.
 
     Connected regions of candidate cells, without slivers smaller than
     `candidate_area_min_m2`, and of regions within `merge_radius_m` of a more confident
-    one only that one.
+    one only that one. Given the `looks` that put sources on the map (and for every
+    model but the paper's), regions their bearings do not explain are ghosts and go
+    (see `explain_away`).
     """
     mask = candidate_cells(layers, params)
     labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
@@ -89,9 +93,35 @@ def find_regions(layers: Layers, params: Parameters) -> list[Region]:
             )
         )
     regions.sort(key=lambda region: -region.confidence)
-    return suppress_neighbours(
+    regions = suppress_neighbours(
         [r for r in regions if r.area_m2 >= params.candidate_area_min_m2], params.merge_radius_m
     )
+    if looks is None or params.sensor_model == "paper":
+        return regions
+    return explain_away(regions, looks, params)
+
+
+def explain_away(
+    regions: list[Region], looks: list[Measurement], params: Parameters
+) -> list[Region]:
+    """Keep the regions that bearings not already spent on stronger ones still cross.
+
+    Two bearings always cross; with several sources they cross at ghosts too. Taking
+    the regions most confident first, each bearing (a look's peak) explains at most one
+    source: a region needs `hits_min` poses whose unspent bearings pass through it.
+    """
+    spent: set[tuple[int, int]] = set()
+    kept = []
+    for region in regions:
+        support = {
+            (look, peak)
+            for look, measurement in enumerate(looks)
+            for peak in zone_holds(measurement, region.x_m, region.y_m, params)
+        } - spent
+        if len({look for look, _ in support}) >= params.hits_min:
+            kept.append(region)
+            spent |= support
+    return kept
 
 
 def suppress_neighbours(regions: list[Region], radius_m: float) -> list[Region]:

@@ -69,6 +69,8 @@ class Fusion:
         self._low, self._high = self.model.bounds(params)
         self._gap = params.triangulation_sector_gap
         self._group: _PoseGroup | None = None
+        self.looks: list[Measurement] = []
+        """The readings that put a source on the map (pose readings for pose models)."""
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
@@ -102,6 +104,8 @@ class Fusion:
         np.clip(group.high + change.delta, self._low, self._high, out=group.high)
         group.hit |= change.hit
         group.readings += 1
+        if measurement.detected and change.hit.any():
+            self.looks.append(measurement)
         self.counts.fused += 1
         self.counts.robots.add(measurement.robot)
 

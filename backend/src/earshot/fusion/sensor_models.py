@@ -14,8 +14,8 @@ Models:
 - ``paper``: Kenn & Pfeil's model unchanged: ±Δ, clamped to [PMIN, PMAX].
 - ``log-odds``: the Bayesian inverse sensor model of occupancy mapping: log-odds of the
   hit and miss probabilities (OctoMap's 0.7 / 0.4), clamped (0.12 … 0.97), with hits
-  weakened as ref/range, the paper's own remedy for sectors that widen with range, and
-  the readings of one pose counted as one look.
+  weakened as ref/range, the paper's own remedy for sectors that widen with range, the
+  readings of one pose counted as one look, and zones centred on each estimate.
 - ``soft``: no hard sector decision: each covered cell moves by the evidence at its own
   lag (in noise deviations above `soft_zero`, times `soft_gain`, within the miss and hit
   log-odds), so weak sources and several sources at once add up across readings.
@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import in_focus
 from earshot.fusion.footprint import LagTable
 from earshot.fusion.measurement import Measurement
@@ -78,10 +79,75 @@ def detected_sectors(measurement: Measurement, table: LagTable, params: Paramete
     }
 
 
+def sector_zone(
+    measurement: Measurement, table: LagTable, params: Parameters
+) -> npt.NDArray[np.bool_]:
+    """The paper's zone: the table entries in the fixed sectors of the in-focus peaks."""
+    in_zone = np.zeros(len(table.sectors), dtype=bool)
+    in_zone[list(detected_sectors(measurement, table, params))] = True
+    zone: npt.NDArray[np.bool_] = np.take(in_zone, table.sector)
+    return zone
+
+
+def centred_zone(
+    measurement: Measurement, table: LagTable, params: Parameters
+) -> npt.NDArray[np.bool_]:
+    """A zone at least one sector wide centred on each in-focus peak's own angle.
+
+    The paper's fixed sectors put a source that sits near a sector boundary outside the
+    zone of a reading off by a fraction of a lag; centring the zone on the estimate
+    keeps the source at its middle whenever the estimate is right. Towards the pair's
+    axis, where one lag spans several degrees, the zone widens to the angle that
+    `lag_uncertainty_samples` makes there.
+    """
+    geometry = table.geometry
+    angles = table.angle_rad
+    zone = np.zeros(angles.shape, dtype=bool)
+    for lag in measurement.peak_lags_samples:
+        theta = geometry.angle_from_broadside_rad(lag)
+        if in_focus(theta, params.focus_half_angle_rad):
+            zone |= np.abs(angles - theta) <= zone_half_width_rad(geometry, theta, params)
+    return zone
+
+
+def zone_half_width_rad(geometry: PairGeometry, theta_rad: float, params: Parameters) -> float:
+    """Half the width of a centred zone at this angle from the broadside.
+
+    Half a sector, or the angle `lag_uncertainty_samples` spans there if wider: a lag's
+    error turns into a wider angle towards the axis, dθ = dlag / (k·cos θ).
+    """
+    cos_theta = max(math.cos(theta_rad), 1e-6)
+    spread = params.lag_uncertainty_samples / (geometry.max_lag_samples * cos_theta)
+    return max(params.sector_width_rad / 2, spread)
+
+
+def zone_holds(measurement: Measurement, x_m: float, y_m: float, params: Parameters) -> list[int]:
+    """Which of the reading's in-focus peaks have a centred zone holding the point."""
+    pair = measurement.pair
+    cx, cy = pair.center_m
+    if math.hypot(x_m - cx, y_m - cy) > params.reliable_range_m:
+        return []
+    theta_point = pair.angle_from_broadside_rad(
+        pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
+    )
+    holding = []
+    for index, lag in enumerate(measurement.peak_lags_samples):
+        theta = pair.angle_from_broadside_rad(lag)
+        if in_focus(theta, params.focus_half_angle_rad) and abs(
+            theta_point - theta
+        ) <= zone_half_width_rad(pair, theta, params):
+            holding.append(index)
+    return holding
+
+
+ZoneRule = Callable[[Measurement, LagTable, Parameters], npt.NDArray[np.bool_]]
+
+
 def _zone_change(
     measurement: Measurement,
     table: LagTable,
     params: Parameters,
+    zone: ZoneRule,
     hit_delta: FloatArray | float,
     miss_delta: float,
 ) -> Change | None:
@@ -90,9 +156,7 @@ def _zone_change(
     if measurement.energy_dbfs < params.energy_threshold_dbfs:
         hit = np.zeros(covered.shape, dtype=bool)
     elif measurement.detected:
-        in_zone = np.zeros(len(table.sectors), dtype=bool)
-        in_zone[list(detected_sectors(measurement, table, params))] = True
-        hit = covered & np.take(in_zone, table.sector)
+        hit = covered & zone(measurement, table, params)
     else:
         return None
     delta = np.where(hit, hit_delta, np.where(covered, miss_delta, 0.0)).astype(np.float32)
@@ -100,7 +164,7 @@ def _zone_change(
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
-    return _zone_change(measurement, table, params, params.delta, -params.delta)
+    return _zone_change(measurement, table, params, sector_zone, params.delta, -params.delta)
 
 
 def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
@@ -114,7 +178,8 @@ def _log_odds_change(
     measurement: Measurement, table: LagTable, params: Parameters
 ) -> Change | None:
     hit_delta = logit(params.hit_probability) * _range_weight(table, params)
-    return _zone_change(measurement, table, params, hit_delta, logit(params.miss_probability))
+    miss_delta = logit(params.miss_probability)
+    return _zone_change(measurement, table, params, centred_zone, hit_delta, miss_delta)
 
 
 def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
