@@ -111,3 +111,23 @@ def test_tracker_merge_keeps_the_older_id_and_a_split_gets_a_new_one() -> None:
     gone = tracker.update([])
     assert gone == []
     assert [t.id for t in tracker.update([region(1.3, 1.0)])] == [4]  # ids are never reused
+
+
+def test_a_ghost_crossing_is_explained_away() -> None:
+    # Two sources heard from three poses below them: the bearings cross at the sources
+    # and at two ghosts nearer the robot; the sources spend the bearings first.
+    params = Parameters()
+    sources = [(2.0, 4.0), (4.5, 4.0)]
+    poses = [(1.0, 1.0), (5.5, 1.0), (3.2, 0.5)]
+    measurements = []
+    for i, xy in enumerate(poses):
+        pose = (*xy, facing(xy, (3.25, 4.0)))
+        measurements += [reading(pose, sources, 10.0 * i + j) for j in range(4)]
+    fusion = Fusion(GRID, params)
+    fusion.add_all(measurements)
+    everything = find_regions(fusion.layers, params)
+    explained = find_regions(fusion.layers, params, fusion.looks)
+    assert len(everything) == 4
+    assert len(explained) == 2
+    for source in sources:
+        assert min(math.dist((r.x_m, r.y_m), source) for r in explained) < 0.3
