@@ -10,7 +10,7 @@ from typing import Annotated, NoReturn
 
 import typer
 
-from earshot.audio.bundle import BundleError, open_bundle
+from earshot.audio.bundle import Bundle, BundleError, open_bundle
 from earshot.bearings import bearing_records
 from earshot.params import (
     ParameterError,
@@ -52,6 +52,17 @@ def parameters_from(assignments: list[str] | None) -> Parameters:
         fail(str(error))
 
 
+def bundle_or_exit(directory: Path) -> Bundle:
+    """Open and check a bundle, saying on stderr what audio it skips; exit 2 if it is bad."""
+    try:
+        opened = open_bundle(directory)
+    except BundleError as error:
+        fail(str(error))
+    for line in opened.skipped_audio_lines():
+        typer.echo(f"earshot: {line}", err=True)
+    return opened
+
+
 @app.command()
 def bearings(
     bundle: Annotated[Path, typer.Argument(help="Session bundle directory.")],
@@ -62,12 +73,7 @@ def bearings(
 ) -> None:
     """Print the bearings heard in a session bundle, one JSON object a line."""
     params = parameters_from(overrides)
-    try:
-        opened = open_bundle(bundle)
-    except BundleError as error:
-        fail(str(error))
-    for line in opened.skipped_audio_lines():
-        typer.echo(f"earshot: {line}", err=True)
+    opened = bundle_or_exit(bundle)
     for record in bearing_records(opened, params, per_recording):
         sys.stdout.write(json.dumps(record) + "\n")
 
@@ -104,13 +110,7 @@ def replay(
     params = parameters_from(overrides)
     if export.is_dir() or not export.parent.is_dir():
         fail(f"{export}: cannot write the export there (not a file in an existing directory)")
-    try:
-        opened = open_bundle(bundle)
-    except BundleError as error:
-        fail(str(error))
-    for line in opened.skipped_audio_lines():
-        typer.echo(f"earshot: {line}", err=True)
-    typer.echo(run_replay(opened, params, export))
+    typer.echo(run_replay(bundle_or_exit(bundle), params, export))
 
 
 @app.command()
