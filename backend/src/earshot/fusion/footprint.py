@@ -47,7 +47,8 @@ class LagTable:
     `RANGE_BINS` holds the cells beyond the reliable range (and the pair's own cell),
     which no reading covers. Per entry: `lag_samples` (bin centre), `sector` (merged
     sector index), `covered` (inside the focus area and the range), `range_m` (bin
-    centre; NaN where not covered), and `angle_rad` from the broadside.
+    centre; NaN where not covered, and its inverse, 0 there), and `angle_rad` from the
+    broadside.
     """
 
     geometry: PairGeometry
@@ -57,8 +58,8 @@ class LagTable:
     covered: npt.NDArray[np.bool_]
     range_m: npt.NDArray[np.float64]
     world_sectors: int
-
     angle_rad: npt.NDArray[np.float64]
+    inverse_range_per_m: npt.NDArray[np.float64]
 
 
 def lag_table(
@@ -98,15 +99,17 @@ def _lag_table(
         max(1, round(math.pi / sector_width_rad)) if sector_width_rad > 0 else len(sectors)
     )
     lag_samples = np.repeat(fine_lag, per_fine)
+    ranges = np.tile(range_centers, fine)
     return LagTable(
         canonical,
         sectors,
         lag_samples,
         np.repeat(sectors.sector_of_lags(fine_lag), per_fine),
         covered,
-        np.tile(range_centers, fine),
+        ranges,
         world_sectors,
         np.arcsin(canonical.sine_of_lag(lag_samples)),
+        np.nan_to_num(1.0 / ranges, nan=0.0),
     )
 
 

@@ -169,7 +169,7 @@ def _paper_change(measurement: Measurement, table: LagTable, params: Parameters)
 
 def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
     weight: FloatArray = np.minimum(
-        1.0, params.range_weight_ref_m / np.nan_to_num(table.range_m, nan=1.0)
+        1.0, params.range_weight_ref_m * table.inverse_range_per_m
     ).astype(np.float32)
     return weight
 
@@ -189,8 +189,7 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
         delta = np.where(covered, miss, 0.0).astype(np.float32)
         return Change(delta, np.zeros(covered.shape, dtype=bool))
     max_lag = table.geometry.max_integer_lag
-    lags = np.nan_to_num(table.lag_samples, nan=0.0)
-    evidence = np.interp(lags, np.arange(-max_lag, max_lag + 1), measurement.evidence)
+    evidence = np.interp(table.lag_samples, np.arange(-max_lag, max_lag + 1), measurement.evidence)
     significance = evidence / max(measurement.noise_deviation, 1e-12)
     belief = np.clip(
         params.soft_gain * (significance - params.soft_zero), miss, logit(params.hit_probability)
