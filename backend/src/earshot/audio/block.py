@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,43 +51,3 @@ class Block:
     def end_s(self) -> float:
         """Robot-clock time just after the last sample."""
         return self.start_s + self.duration_s
-
-
-def rechunk(blocks: Iterable[Block], frames_per_chunk: int) -> Iterator[Block]:
-    """Regroup a stream of blocks into blocks of exactly `frames_per_chunk` frames.
-
-    Blocks must follow each other without gaps (each starts where the previous one
-    ended, within half a sample); a gap starts a new run and the partial chunk before
-    it is dropped, as is the partial chunk at the end of the stream.
-    """
-    if frames_per_chunk < 1:
-        raise ValueError(f"frames_per_chunk must be >= 1, got {frames_per_chunk}")
-    pending: list[Samples] = []
-    pending_frames = 0
-    pending_start_s = 0.0
-    rate_hz = 0.0
-    for block in blocks:
-        contiguous = (
-            pending_frames > 0
-            and block.sample_rate_hz == rate_hz
-            and abs(block.start_s - (pending_start_s + pending_frames / rate_hz)) < 0.5 / rate_hz
-        )
-        if not contiguous:
-            pending, pending_frames = [], 0
-            pending_start_s, rate_hz = block.start_s, block.sample_rate_hz
-        pending.append(block.samples)
-        pending_frames += block.frames
-        if pending_frames < frames_per_chunk:
-            continue
-        joined = np.concatenate(pending, axis=1)
-        whole = (pending_frames // frames_per_chunk) * frames_per_chunk
-        for first in range(0, whole, frames_per_chunk):
-            yield Block(
-                np.ascontiguousarray(joined[:, first : first + frames_per_chunk]),
-                rate_hz,
-                pending_start_s + first / rate_hz,
-            )
-        rest = joined[:, whole:]
-        pending = [rest] if rest.shape[1] else []
-        pending_start_s += whole / rate_hz
-        pending_frames -= whole

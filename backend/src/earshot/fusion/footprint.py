@@ -46,9 +46,8 @@ class LagTable:
     Entry `f · (RANGE_BINS + 1) + r` is fine lag bin f at range bin r; range bin
     `RANGE_BINS` holds the cells beyond the reliable range (and the pair's own cell),
     which no reading covers. Per entry: `lag_samples` (bin centre), `sector` (merged
-    sector index), `covered` (inside the focus area and the range), `range_m` (bin
-    centre; NaN where not covered, and its inverse, 0 there), and `angle_rad` from the
-    broadside.
+    sector index), `covered` (inside the focus area and the range), `angle_rad` from
+    the broadside, and `inverse_range_per_m` (of the range bin's centre; 0 beyond D).
     """
 
     geometry: PairGeometry
@@ -56,7 +55,6 @@ class LagTable:
     lag_samples: npt.NDArray[np.float64]
     sector: npt.NDArray[np.int64]
     covered: npt.NDArray[np.bool_]
-    range_m: npt.NDArray[np.float64]
     world_sectors: int
     angle_rad: npt.NDArray[np.float64]
     inverse_range_per_m: npt.NDArray[np.float64]
@@ -106,7 +104,6 @@ def _lag_table(
         lag_samples,
         np.repeat(sectors.sector_of_lags(fine_lag), per_fine),
         covered,
-        ranges,
         world_sectors,
         np.arcsin(canonical.sine_of_lag(lag_samples)),
         np.nan_to_num(1.0 / ranges, nan=0.0),
