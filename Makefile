@@ -46,6 +46,7 @@ bench: setup
 		echo "espeak-ng unavailable: the speech curve falls back to the synthetic voice"
 	cd backend && $(UV) run --frozen python ../bench/bench_delay.py --out ../bench/out
 	cd backend && $(UV) run --frozen python ../bench/bench_fusion.py
+	cd backend && $(UV) run --frozen python ../bench/bench_store.py
 
 bench-accuracy: setup
 	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py
