@@ -47,6 +47,7 @@ bench: setup
 	cd backend && $(UV) run --frozen python ../bench/bench_delay.py --out ../bench/out
 	cd backend && $(UV) run --frozen python ../bench/bench_fusion.py
 	cd backend && $(UV) run --frozen python ../bench/bench_store.py
+	cd backend && $(UV) run --frozen python ../bench/bench_station.py
 
 bench-accuracy: setup
 	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py

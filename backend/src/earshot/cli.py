@@ -174,3 +174,26 @@ def schema(
     if stale:
         fail(f"{directory}: stale or missing {', '.join(stale)}; run `make schema`")
     typer.echo(f"{directory}: up to date")
+
+
+@app.command()
+def serve(
+    db: Annotated[Path, typer.Option(help="The station's SQLite store.")] = Path("var/earshot.db"),
+    host: Annotated[str, typer.Option(help="Address to listen on.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option(help="TCP port to listen on.")] = 8000,
+) -> None:
+    """Run the control station: REST under /api, the console stream under /ws."""
+    from pydantic import ValidationError
+
+    from earshot.station.serve import serve as run_station
+    from earshot.station.settings import StationSettings
+    from earshot.store import StoreError
+
+    try:
+        settings = StationSettings(db=db, host=host, port=port)
+    except ValidationError as error:
+        fail(str(error.errors(include_url=False)[0]["msg"]))
+    try:
+        run_station(settings)
+    except StoreError as error:
+        fail(str(error))

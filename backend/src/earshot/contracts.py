@@ -13,6 +13,7 @@ from earshot.export.victims import VictimExport
 from earshot.params import Parameters
 from earshot.sim.scenario import Scenario
 from earshot.sim.truth import Truth
+from earshot.station.wire import StationMessage
 
 JSON_SCHEMA_DIALECT = "https://json-schema.org/draft/2020-12/schema"
 
@@ -22,6 +23,10 @@ _SCHEMA_MODELS: dict[str, tuple[type[BaseModel], str]] = {
     "parameters.schema.json": (Parameters, "Earshot parameters, with units and ranges"),
     "scenario.schema.json": (Scenario, "Earshot simulation scenario (earshot simulate)"),
     "truth.schema.json": (Truth, "Earshot simulated mission truth (earshot-truth/1)"),
+    "station-messages.schema.json": (
+        StationMessage,
+        "Earshot station: the JSON messages of WS /ws/sessions/{sid} (frames.md)",
+    ),
 }
 
 

@@ -1,0 +1,115 @@
+"""The station's web application: REST under /api, the console stream under /ws."""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
+
+from earshot.station.errors import StationError
+from earshot.station.routes import exports, maps, robots, sessions, stream, victims
+from earshot.station.settings import StationSettings
+from earshot.station.station import Station
+
+
+def create_app(settings: StationSettings) -> FastAPI:
+    """The application; its lifespan opens the store and rebuilds every session."""
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        station = await asyncio.to_thread(Station, settings)
+        app.state.station = station
+        try:
+            yield
+        finally:
+            await asyncio.to_thread(station.close)
+
+    app = FastAPI(
+        title="Earshot station",
+        version="1",
+        summary="Sessions, robot ingest, the live sound map, victims and exports.",
+        lifespan=lifespan,
+    )
+
+    @app.exception_handler(StationError)
+    async def refused(_request: Request, error: StationError) -> JSONResponse:
+        return JSONResponse({"detail": str(error)}, status_code=error.status)
+
+    @app.exception_handler(RequestValidationError)
+    async def invalid(_request: Request, error: RequestValidationError) -> JSONResponse:
+        # Where and what, without the input: it may hold what JSON cannot carry (NaN).
+        detail = [
+            {"loc": list(e["loc"]), "msg": e["msg"], "type": e["type"]} for e in error.errors()
+        ]
+        return JSONResponse({"detail": detail}, status_code=422)
+
+    for module in (sessions, robots, victims, maps, exports, stream):
+        app.include_router(module.router)
+    app.add_middleware(BodyLimit, max_bytes=settings.max_request_bytes)
+    return app
+
+
+class BodyLimit:
+    """Refuse request bodies over `max_bytes` with 413 and a JSON message, before any route.
+
+    A declared Content-Length over the limit is refused at once; a body without one is
+    read up to the limit and refused as soon as it passes it.
+    """
+
+    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+        self.app = app
+        self.max_bytes = max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        """Pass HTTP requests on with their whole body, or answer 413."""
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        declared = dict(scope["headers"]).get(b"content-length")
+        if declared is not None and (not declared.isdigit() or int(declared) > self.max_bytes):
+            await self._refuse(send)
+            return
+        chunks: list[bytes] = []
+        size = 0
+        while True:
+            message = await receive()
+            if message["type"] == "http.disconnect":
+                return
+            chunk = message.get("body", b"")
+            size += len(chunk)
+            if size > self.max_bytes:
+                await self._refuse(send)
+                return
+            chunks.append(chunk)
+            if not message.get("more_body", False):
+                break
+        body = b"".join(chunks)
+        delivered = False
+
+        async def replay() -> Message:
+            nonlocal delivered
+            if delivered:
+                return await receive()
+            delivered = True
+            return {"type": "http.request", "body": body, "more_body": False}
+
+        await self.app(scope, replay, send)
+
+    async def _refuse(self, send: Send) -> None:
+        response = JSONResponse(
+            {"detail": f"request body over the station's limit of {self.max_bytes} bytes"},
+            status_code=413,
+        )
+        await send(
+            {
+                "type": "http.response.start",
+                "status": response.status_code,
+                "headers": response.raw_headers,
+            }
+        )
+        await send({"type": "http.response.body", "body": response.body})

@@ -1,0 +1,1 @@
+"""The station's routes, one module per resource."""

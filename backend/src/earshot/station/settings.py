@@ -1,0 +1,52 @@
+"""The station's settings: one model, filled from the command line (`earshot serve`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class StationSettings(BaseModel):
+    """Where the station keeps its store, where it listens, and the limits it enforces."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    db: Path = Field(Path("var/earshot.db"), description="The SQLite store (created if missing).")
+    host: str = Field("127.0.0.1", description="Address to listen on.")
+    port: int = Field(8000, ge=0, le=65535, description="TCP port to listen on.")
+    max_request_bytes: int = Field(
+        32 * 1024 * 1024, ge=1024, description="Largest request body (uploads, batches), bytes."
+    )
+    max_batch_items: int = Field(
+        20_000, ge=1, description="Most poses or observations in one robot batch."
+    )
+    max_waiting_batches: int = Field(
+        256, ge=1, description="Observation batches a robot may have waiting for their poses."
+    )
+    console_queue_bytes: int = Field(
+        8 * 1024 * 1024,
+        ge=1024,
+        description="A console whose unsent messages pass this gets a fresh snapshot instead.",
+    )
+    console_queue_messages: int = Field(
+        2000, ge=1, description="The same bound counted in messages."
+    )
+    frame_max_bytes: int = Field(
+        1024 * 1024, ge=1024, description="Snapshot bands are cut to frames of at most this size."
+    )
+    refuse_settle_s: float = Field(
+        0.05,
+        ge=0.0,
+        le=5.0,
+        description="A re-fuse waits this long for further parameter changes (a dragged slider).",
+    )
+    max_grid_cells: int = Field(
+        16_000_000,
+        ge=1,
+        description="Largest sound grid (4000 × 4000 cells: 200 m at 5 cm); a pose, map or "
+        "cell size that needs more is refused.",
+    )
+    candidate_refresh_s: float = Field(
+        0.1, ge=0.0, le=10.0, description="Candidates are refreshed at most this often."
+    )

@@ -1,0 +1,213 @@
+"""Victims: the map's candidate regions joined with the operator's stored decisions.
+
+A decision (confirm, reject, note, signs of life) is a fact about one victim id and
+carries the victim's position when it was made (`x_m`, `y_m` in its payload). Folding a
+session's decisions in order gives each judged victim its status, notes, signs of life
+and its anchor: the position of its latest decision. Every time the candidates change
+(new measurements, a re-fuse with other parameters, a restart), each judged victim is
+matched to the nearest candidate region within `merge_radius_m` of its anchor, one region
+a victim; a confirmed victim also absorbs every other region within that radius
+(confirming merges its near duplicates). The regions left over are candidates, tracked by a
+`CandidateTracker` and given ids past every id a decision names, so ids never clash.
+A judged victim whose region is gone stays listed at its anchor with confidence 0: an
+operator's decision is never lost to a re-fuse.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from earshot.export.victims import SignsOfLife, Victim, VictimStatus
+from earshot.fusion.candidates import CandidateTracker, Hearing, Region, hearing
+from earshot.fusion.measurement import Measurement
+from earshot.params import Parameters
+from earshot.store import Decision
+
+SIGNS = ("sound", "visual", "heat", "co2", "motion")
+
+
+@dataclass
+class Judgement:
+    """What the operator said about one victim, folded from its decisions."""
+
+    id: int
+    x_m: float
+    y_m: float
+    status: VictimStatus = "candidate"
+    notes: str = ""
+    signs_of_life: dict[str, bool | None] = field(default_factory=dict)
+
+    def apply(self, decision: Decision) -> None:
+        """Fold one more decision about this victim in."""
+        payload = decision.payload
+        if isinstance(payload.get("x_m"), int | float) and isinstance(
+            payload.get("y_m"), int | float
+        ):
+            self.x_m, self.y_m = float(payload["x_m"]), float(payload["y_m"])
+        if decision.kind == "confirm":
+            self.status = "confirmed"
+        elif decision.kind == "reject":
+            self.status = "rejected"
+        elif decision.kind == "undo":
+            self.status = "candidate"
+        elif decision.kind == "note" and isinstance(payload.get("notes"), str):
+            self.notes = payload["notes"]
+        elif decision.kind == "signs_of_life" and isinstance(payload.get("signs_of_life"), dict):
+            for name, value in payload["signs_of_life"].items():
+                if name in SIGNS and (value is None or isinstance(value, bool)):
+                    self.signs_of_life[name] = value
+
+
+def fold(decisions: Iterable[Decision]) -> dict[int, Judgement]:
+    """Every judged victim of a session, from its decisions in the order they were made."""
+    judged: dict[int, Judgement] = {}
+    for decision in decisions:
+        fold_one(judged, decision)
+    return judged
+
+
+def fold_one(judged: dict[int, Judgement], decision: Decision) -> None:
+    """Fold one decision into the judged victims (a first decision judges a new one)."""
+    judgement = judged.get(decision.victim_id)
+    if judgement is None:
+        judgement = Judgement(decision.victim_id, 0.0, 0.0)
+        judged[decision.victim_id] = judgement
+    judgement.apply(decision)
+
+
+@dataclass(frozen=True)
+class Placed:
+    """A victim id and where it stands: its region (None: lost) and its judgement (None: new)."""
+
+    id: int
+    region: Region | None
+    judgement: Judgement | None
+
+
+class VictimBook:
+    """Gives the map's regions victim ids, honouring the operator's decisions."""
+
+    def __init__(self, judged: dict[int, Judgement], match_radius_m: float) -> None:
+        """Start from the folded decisions; candidate ids start past every judged id."""
+        self.judged = judged
+        self._tracker = CandidateTracker(match_radius_m)
+        self._ids: dict[int, int] = {}
+        """Victim id of each tracker id."""
+        self._last_id = max(judged, default=0)
+
+    def record(self, decision: Decision) -> None:
+        """Fold a new decision in."""
+        fold_one(self.judged, decision)
+
+    def place(self, regions: Sequence[Region], radius_m: float) -> list[Placed]:
+        """Every victim, by id: judged ones matched to regions, the other regions tracked."""
+        pairs = sorted(
+            (math.hypot(r.x_m - j.x_m, r.y_m - j.y_m), j.id, i)
+            for j in self.judged.values()
+            for i, r in enumerate(regions)
+            if math.hypot(r.x_m - j.x_m, r.y_m - j.y_m) <= radius_m
+        )
+        matched: dict[int, int] = {}
+        for _distance, victim_id, i in pairs:
+            if victim_id not in matched and i not in matched.values():
+                matched[victim_id] = i
+        taken = set(matched.values())
+        for victim_id, judgement in self.judged.items():
+            if judgement.status != "confirmed":
+                continue
+            centre = regions[matched[victim_id]] if victim_id in matched else judgement
+            taken |= {
+                i
+                for i, r in enumerate(regions)
+                if math.hypot(r.x_m - centre.x_m, r.y_m - centre.y_m) <= radius_m
+            }
+        placed = [
+            Placed(victim_id, regions[matched[victim_id]] if victim_id in matched else None, j)
+            for victim_id, j in self.judged.items()
+        ]
+        free = [r for i, r in enumerate(regions) if i not in taken]
+        for tracked in self._tracker.update(free):
+            given = self._ids.get(tracked.id)
+            if given is None or given in self.judged:
+                given = self._new_id()
+                self._ids[tracked.id] = given
+            placed.append(Placed(given, tracked.region, None))
+        return sorted(placed, key=lambda p: p.id)
+
+    def _new_id(self) -> int:
+        """An id no victim had: past every judged one and every one given before."""
+        self._last_id = max(self._last_id, *self.judged, 0) + 1
+        return self._last_id
+
+
+class HearingCache:
+    """Who heard each victim's place, kept up to date as the log grows.
+
+    A victim that did not move only looks at the measurements added since it was last
+    asked about; one that moved is worked out again over the whole log.
+    """
+
+    def __init__(self, params: Parameters) -> None:
+        """An empty cache for maps fused with `params`."""
+        self.params = params
+        self._known: dict[tuple[float, float], tuple[int, Hearing]] = {}
+
+    def hearing(self, log: Sequence[Measurement], x_m: float, y_m: float) -> Hearing:
+        """The hearing of the place (x, y) over the whole of `log`."""
+        key = (x_m, y_m)
+        checked, known = self._known.get(key, (0, Hearing(0, (), None, None)))
+        if checked < len(log):
+            known = _joined(known, hearing(list(log[checked:]), x_m, y_m, self.params))
+            self._known[key] = (len(log), known)
+        return known
+
+    def keep_only(self, places: Iterable[tuple[float, float]]) -> None:
+        """Forget every place but these (victims that moved leave stale entries)."""
+        wanted = set(places)
+        self._known = {key: value for key, value in self._known.items() if key in wanted}
+
+
+def _joined(a: Hearing, b: Hearing) -> Hearing:
+    firsts = [t for t in (a.first_heard_s, b.first_heard_s) if t is not None]
+    lasts = [t for t in (a.last_heard_s, b.last_heard_s) if t is not None]
+    return Hearing(
+        a.observations + b.observations,
+        tuple(sorted(set(a.robots) | set(b.robots))),
+        min(firsts, default=None),
+        max(lasts, default=None),
+    )
+
+
+def victim_of(placed: Placed, heard: Hearing) -> Victim:
+    """The export item of one placed victim."""
+    judgement = placed.judgement
+    status: VictimStatus = "candidate" if judgement is None else judgement.status
+    signs: Mapping[str, Any] = {} if judgement is None else judgement.signs_of_life
+    notes = "" if judgement is None else judgement.notes
+    region = placed.region
+    if region is None:
+        assert judgement is not None
+        x_m, y_m, confidence, area_m2 = judgement.x_m, judgement.y_m, 0.0, 0.0
+        covariance = ((0.0, 0.0), (0.0, 0.0))
+    else:
+        x_m, y_m = region.x_m, region.y_m
+        confidence, area_m2, covariance = region.confidence, region.area_m2, region.covariance_m2
+    return Victim(
+        id=placed.id,
+        status=status,
+        x_m=round(x_m, 4),
+        y_m=round(y_m, 4),
+        confidence=round(min(1.0, max(0.0, confidence)), 4),
+        covariance_m2=covariance,
+        area_m2=round(area_m2, 4),
+        observations=heard.observations,
+        robots=list(heard.robots),
+        first_heard_s=heard.first_heard_s,
+        last_heard_s=heard.last_heard_s,
+        signs_of_life=SignsOfLife.model_validate({"sound": True} | dict(signs)),
+        notes=notes,
+        located=region is not None,
+    )

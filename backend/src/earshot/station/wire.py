@@ -1,0 +1,329 @@
+"""The station's REST bodies and WebSocket JSON messages: the models are their schemas' source."""
+
+from __future__ import annotations
+
+import datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, RootModel
+
+from earshot.export.victims import Victim
+from earshot.store import SessionSettings
+
+INT64_MAX = 2**63 - 1
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+BatchSeq = Annotated[
+    int, Field(ge=0, le=INT64_MAX, description="Per-robot batch number, 0, 1, 2, …")
+]
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class SessionCreate(_Body):
+    """A new session: its name and its mission settings (team, country, mission)."""
+
+    name: str = Field(min_length=1, max_length=200, pattern=r"\S", description="Session name.")
+    settings: SessionSettings = Field(default_factory=SessionSettings)
+
+
+class GridOut(_Body):
+    """Where the sound grid lies: cell (row 0, col 0) has its lower-left corner at the origin."""
+
+    origin_x_m: float
+    origin_y_m: float
+    cell_m: float
+    width: int = Field(description="Columns (along x).")
+    height: int = Field(description="Rows (along y).")
+
+
+class FusionState(_Body):
+    """How far the map is: what it was fused with and how much of the log it holds."""
+
+    measurements: int = Field(description="Measurements in the session's log.")
+    parameters_generation: int = Field(description="Parameter, map or grid changes requested.")
+    fused_generation: int = Field(description="The generation the map shows.")
+    poses_fused: int
+    readings_fused: int
+    readings_ignored: int
+    readings_off_grid: int
+
+
+class SessionOut(_Body):
+    """A session as the station shows it."""
+
+    id: int
+    name: str
+    created_at: datetime.datetime
+    settings: SessionSettings
+    grid: GridOut
+    fusion: FusionState
+
+
+class SessionList(_Body):
+    """Every session, oldest first."""
+
+    sessions: list[SessionOut]
+
+
+class RobotRegistration(_Body):
+    """A robot joins a session with its microphone pair's positions (robot frame, m)."""
+
+    mics_m: tuple[tuple[Finite, Finite], tuple[Finite, Finite]] = Field(
+        description="Microphone 0 and microphone 1, (x, y) in the robot frame, m."
+    )
+
+
+class PoseIn(_Body):
+    """A robot pose at a robot-clock time, map frame."""
+
+    t_s: Finite
+    x_m: Finite
+    y_m: Finite
+    yaw_rad: Finite
+
+
+class PoseOut(_Body):
+    """The latest pose the station has of a robot."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    yaw_rad: float
+
+
+class RobotOut(_Body):
+    """A robot of a session and what its batches tell."""
+
+    robot: str
+    mics_m: tuple[tuple[float, float], tuple[float, float]]
+    last_seen_at: datetime.datetime | None
+    batches: int = Field(description="Batches received (a resend counts once).")
+    missing_batches: int = Field(description="Numbers below the highest received never seen.")
+    waiting_batches: int = Field(description="Observation batches waiting for their poses.")
+    last_pose: PoseOut | None
+
+
+class RobotList(_Body):
+    """The robots of a session, in registration order."""
+
+    robots: list[RobotOut]
+
+
+class PoseBatch(_Body):
+    """A batch of a robot's poses, times non-decreasing."""
+
+    seq: BatchSeq
+    poses: list[PoseIn] = Field(min_length=1)
+
+
+class PeakIn(_Body):
+    """A detected source: its lag (samples, mic 1 after mic 0) and its correlation score."""
+
+    lag_samples: Finite
+    score: Finite
+
+
+class ObservationIn(_Body):
+    """What one analysis window said (`earshot.dsp.estimator.Observation`)."""
+
+    t_s: Finite = Field(description="Robot-clock time of the window's middle, s.")
+    duration_s: Finite = Field(0.0, ge=0.0, description="Length of the audio it came from, s.")
+    energy_dbfs: Finite = Field(description="Band energy, dBFS.")
+    evidence: list[Finite] = Field(
+        min_length=1, max_length=8193, description="Normalised correlation at lags -K … K."
+    )
+    noise_deviation: Finite = Field(ge=0.0, description="Its deviation under pure noise.")
+    peaks: list[PeakIn] = Field(default_factory=list, max_length=16)
+
+
+class ObservationBatch(_Body):
+    """A batch of a robot's observations, with the pair's sample rate and speed of sound."""
+
+    seq: BatchSeq
+    sample_rate_hz: Finite = Field(gt=0.0, le=1_000_000.0)
+    speed_of_sound_m_s: Finite = Field(343.0, gt=0.0, le=2000.0)
+    observations: list[ObservationIn] = Field(min_length=1)
+
+
+class BatchReceipt(_Body):
+    """What became of a batch.
+
+    `stored`: it is in the store (a robot may drop it from its resend buffer); false means
+    it waits in memory for poses and must be kept and resent until a receipt says stored.
+    `duplicate`: this number was received before (nothing new was stored).
+    """
+
+    seq: int
+    stored: bool
+    duplicate: bool
+    measurements: int = Field(0, description="Measurements stored from this batch.")
+    unposed: int = Field(0, description="Observations dropped: before the robot's first pose.")
+    released: int = Field(0, description="Waiting observation batches this pose batch released.")
+
+
+class ParametersOut(_Body):
+    """The session's parameters (the last change) and who changed them when."""
+
+    parameters: dict[str, Any]
+    changed_at: datetime.datetime | None
+    who: str | None
+    generation: int
+
+
+class SignsOfLifePatch(_Body):
+    """Signs of life to set: true, false, or null for not assessed; absent ones are kept."""
+
+    sound: bool | None = None
+    visual: bool | None = None
+    heat: bool | None = None
+    co2: bool | None = None
+    motion: bool | None = None
+
+
+class VictimPatch(_Body):
+    """Notes and signs of life of a victim; absent fields are left as they are."""
+
+    notes: str | None = Field(None, max_length=10_000)
+    signs_of_life: SignsOfLifePatch | None = None
+
+
+class VictimList(_Body):
+    """The session's victims, shaped as in the victim export."""
+
+    victims: list[Victim]
+
+
+class LadarMapOut(_Body):
+    """The session's LADAR map: its YAML, where its image is, and its extent."""
+
+    yaml_text: str
+    image_name: str
+    image_url: str
+    loaded_at: datetime.datetime
+    resolution_m: float
+    origin_m: tuple[float, float, float]
+    width: int
+    height: int
+
+
+class Health(_Body):
+    """The station answers."""
+
+    status: Literal["ok"] = "ok"
+    sessions: int
+    store_schema_version: int
+
+
+# WebSocket JSON messages
+
+
+class HelloMessage(_Body):
+    """The first message: the session, its parameters, the grid and the LADAR map."""
+
+    type: Literal["hello"] = "hello"
+    protocol: int = 1
+    session: SessionOut
+    parameters: dict[str, Any]
+    grid: GridOut
+    value_bounds: tuple[float, float] = Field(description="The sensor model's clamp of value.")
+    map: LadarMapOut | None
+    robots: list[RobotOut]
+
+
+class SnapshotMessage(_Body):
+    """A full snapshot follows: `frames` binary snapshot bands, all with sequence `seq`."""
+
+    type: Literal["snapshot"] = "snapshot"
+    seq: int
+    frames: int
+    grid: GridOut
+    parameters: dict[str, Any] = Field(description="The parameters this map was fused with.")
+    value_bounds: tuple[float, float]
+    victims: list[Victim]
+
+
+class RobotMessage(_Body):
+    """A robot's latest pose and batch counts."""
+
+    type: Literal["robot"] = "robot"
+    robot: RobotOut
+
+
+class RaysMessage(_Body):
+    """A robot's latest bearings, map frame: each peak is a zone of two directions."""
+
+    type: Literal["rays"] = "rays"
+    robot: str
+    t_s: float
+    x_m: float
+    y_m: float
+    directions_rad: list[tuple[float, float]]
+
+
+class VictimsMessage(_Body):
+    """The victims changed: all of them, as GET /victims has them."""
+
+    type: Literal["victims"] = "victims"
+    victims: list[Victim]
+
+
+class ParametersMessage(_Body):
+    """The operator changed the parameters; a snapshot fused with them follows."""
+
+    type: Literal["parameters"] = "parameters"
+    parameters: dict[str, Any]
+    changed_at: datetime.datetime
+    who: str
+    generation: int
+
+
+class DecisionMessage(_Body):
+    """An operator's decision about a victim."""
+
+    type: Literal["decision"] = "decision"
+    victim_id: int
+    kind: str
+    who: str
+    decided_at: datetime.datetime
+    payload: dict[str, Any]
+
+
+class MapMessage(_Body):
+    """A LADAR map was loaded; a snapshot on its grid follows."""
+
+    type: Literal["map"] = "map"
+    map: LadarMapOut
+
+
+class ErrorMessage(_Body):
+    """Something the console asked for cannot be done; the connection may close after it."""
+
+    type: Literal["error"] = "error"
+    detail: str
+
+
+class ResyncRequest(_Body):
+    """Console → station: send me a fresh snapshot (I missed a sequence number)."""
+
+    type: Literal["resync"] = "resync"
+
+
+StationMessageUnion = Annotated[
+    HelloMessage
+    | SnapshotMessage
+    | RobotMessage
+    | RaysMessage
+    | VictimsMessage
+    | ParametersMessage
+    | DecisionMessage
+    | MapMessage
+    | ErrorMessage,
+    Field(discriminator="type"),
+]
+
+
+class StationMessage(RootModel[StationMessageUnion]):
+    """Any JSON message the station sends on `WS /ws/sessions/{sid}` (by its `type`)."""
