@@ -6,6 +6,7 @@ import pytest
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import evidence_peaks
 from earshot.fusion.measurement import Measurement, pose_reading
+from earshot.fusion.sensor_models import silent as silent_reading
 from earshot.params import Parameters
 
 PAIR = PairGeometry(0.2, math.pi / 2, (1.0, 2.0), 48000.0, 343.0)
@@ -47,16 +48,22 @@ def test_a_source_too_weak_for_any_window_stands_out_in_the_pose() -> None:
     assert reading.t_s == windows[8].t_s
 
 
-def test_silent_windows_are_left_out_and_an_all_silent_pose_is_silent() -> None:
+def test_silent_windows_are_left_out_and_a_pose_is_silent_only_without_a_source() -> None:
     params = Parameters()
     loud = window(bump(-5.0, 0.9), energy_dbfs=-30.0)
     quiet = window(bump(12.0, 0.9), energy_dbfs=-90.0)
     reading = pose_reading([quiet, loud, quiet], params)
     assert reading.peak_lags_samples == pytest.approx((-5.0,), abs=0.3)
     assert reading.energy_dbfs == pytest.approx(-30.0)
-    silent = pose_reading([quiet, quiet], params)
+    noise = window(np.random.default_rng(1).normal(0, 0.06, LAGS.size), energy_dbfs=-90.0)
+    silent = pose_reading([noise, noise], params)
     assert silent.peak_lags_samples == ()
     assert silent.energy_dbfs < params.energy_threshold_dbfs
+    # Below T but coherent (a quiet microphone): the source is heard all the same.
+    heard = pose_reading([quiet, quiet], params)
+    assert heard.peak_lags_samples == pytest.approx((12.0,), abs=0.3)
+    assert not silent_reading(heard, params)
+    assert silent_reading(silent, params)
 
 
 def test_evidence_peaks_finds_separate_sources_but_not_shoulders_or_echoes() -> None:

@@ -104,13 +104,19 @@ def pose_reading(readings: list[Measurement], params: Parameters) -> Measurement
     energy reaches the threshold T lowers the noise floor by the square root of their
     number, so that a voice in a reverberant room, too weak for any single window,
     stands out; the peaks are sought again in that mean. With no loud reading, the pose
-    is silent (its loudest reading stands for it).
+    is silent unless the mean of all its readings still holds a significant peak.
     """
     loud = [m for m in readings if m.energy_dbfs >= params.energy_threshold_dbfs]
-    middle = readings[len(readings) // 2]
-    if not loud:
-        loudest = max(readings, key=lambda m: m.energy_dbfs)
-        return replace(loudest, t_s=middle.t_s, peak_lags_samples=(), peak_scores=())
+    # With none loud, all are averaged: T is an absolute level and microphones' gains
+    # differ, while the significance test of the peaks is not fooled by the gain.
+    return _mean_reading(loud or readings, readings[len(readings) // 2], params)
+
+
+def _mean_reading(
+    readings: list[Measurement], middle: Measurement, params: Parameters
+) -> Measurement:
+    """The readings' mean evidence, its noise deviation, its peaks and mean energy."""
+    loud = readings
     evidence = np.mean([m.evidence for m in loud], axis=0).astype(np.float32)
     deviation = math.sqrt(sum(m.noise_deviation**2 for m in loud)) / len(loud)
     peaks = evidence_peaks(

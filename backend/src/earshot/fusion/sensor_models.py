@@ -64,6 +64,11 @@ class SensorModel:
     pose_mean: bool
 
 
+def silent(measurement: Measurement, params: Parameters) -> bool:
+    """Nothing sounded: the band's energy is below T and no source was detected anyway."""
+    return measurement.energy_dbfs < params.energy_threshold_dbfs and not measurement.detected
+
+
 def logit(probability: float) -> float:
     """log(p / (1 - p)): a probability as log-odds."""
     return math.log(probability / (1.0 - probability))
@@ -153,7 +158,7 @@ def _zone_change(
 ) -> Change | None:
     """The hard zone decision shared by the paper and log-odds models."""
     covered = table.covered
-    if measurement.energy_dbfs < params.energy_threshold_dbfs:
+    if silent(measurement, params):
         hit = np.zeros(covered.shape, dtype=bool)
     elif measurement.detected:
         hit = covered & zone(measurement, table, params)
@@ -185,7 +190,7 @@ def _log_odds_change(
 def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
     covered = table.covered
     miss = logit(params.miss_probability)
-    if measurement.energy_dbfs < params.energy_threshold_dbfs:
+    if silent(measurement, params):
         delta = np.where(covered, miss, 0.0).astype(np.float32)
         return Change(delta, np.zeros(covered.shape, dtype=bool))
     max_lag = table.geometry.max_integer_lag
