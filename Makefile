@@ -26,7 +26,7 @@ $(SYNCED): backend/pyproject.toml backend/uv.lock
 setup: $(SYNCED)
 
 demo: setup
-	$(EARSHOT) demo
+	$(EARSHOT) demo --db var/demo.db
 
 lint: setup
 	cd backend && $(UV) run --frozen ruff check src ../tests ../bench

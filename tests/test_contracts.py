@@ -8,7 +8,14 @@ import pytest
 from pydantic import ValidationError
 
 from earshot.audio.session_model import parse_session_index
-from earshot.contracts import JSON_SCHEMA_DIALECT, schema_documents, stale_schemas, write_schemas
+from earshot.contracts import (
+    JSON_SCHEMA_DIALECT,
+    OPENAPI_FILE,
+    openapi_document,
+    schema_documents,
+    stale_schemas,
+    write_schemas,
+)
 
 
 @pytest.fixture(scope="module")
@@ -41,21 +48,44 @@ def test_documents_name_their_dialect_and_identity() -> None:
 
 def test_written_schemas_are_stable_text(tmp_path: Path) -> None:
     paths = write_schemas(tmp_path / "out")
-    assert [path.name for path in paths] == list(schema_documents())
-    for path in paths:
+    assert [path.name for path in paths] == [*schema_documents(), OPENAPI_FILE]
+    for path in paths[:-1]:
         text = path.read_text()
         assert text.endswith("}\n")
         assert text.startswith('{\n  "$schema": ')
         assert json.loads(text) == schema_documents()[path.name]
+    openapi = paths[-1].read_text()
+    assert openapi.endswith("}\n")
+    assert json.loads(openapi) == openapi_document()
+    resorted = json.dumps(json.loads(openapi), indent=2, sort_keys=True, ensure_ascii=False)
+    assert openapi == resorted + "\n"
     assert stale_schemas(tmp_path / "out") == []
 
 
 def test_stale_names_missing_and_changed_files(tmp_path: Path) -> None:
-    assert stale_schemas(tmp_path) == list(schema_documents())
+    assert stale_schemas(tmp_path) == [*schema_documents(), OPENAPI_FILE]
     write_schemas(tmp_path)
     path = tmp_path / "session.schema.json"
     path.write_text(path.read_text().replace('"title"', '"Title"', 1))
     assert stale_schemas(tmp_path) == ["session.schema.json"]
+
+
+def test_a_stale_openapi_document_is_named(tmp_path: Path) -> None:
+    write_schemas(tmp_path)
+    path = tmp_path / OPENAPI_FILE
+    document = json.loads(path.read_text())
+    del document["paths"]["/api/health"]
+    path.write_text(json.dumps(document, indent=2, sort_keys=True) + "\n")
+    assert stale_schemas(tmp_path) == [OPENAPI_FILE]
+
+
+def test_the_openapi_document_covers_the_station() -> None:
+    document = openapi_document()
+    assert document["openapi"].startswith("3.")
+    paths = document["paths"]
+    assert "/api/health" in paths
+    assert "post" in paths["/api/sessions/{sid}/robots/{rid}/observations"]
+    assert document["components"]["securitySchemes"]["bearer"]["scheme"] == "bearer"
 
 
 def mutated(session: dict[str, Any], dotted: str, value: object) -> dict[str, Any]:

@@ -14,7 +14,7 @@ def test_demo_hears_the_victim_from_every_stop_and_maps_it(
     run_earshot: RunEarshot, tmp_path: Path
 ) -> None:
     out = tmp_path / "demo-bundle"
-    result = run_earshot("demo", "--out", out)
+    result = run_earshot("demo", "--offline", "--out", out)
     assert result.returncode == 0, result.stderr
     assert result.stdout.count(".wav") == len(STOPS)
     match = re.search(r"candidate 1 at x = ([-\d.]+) m, y = ([-\d.]+) m", result.stdout)

@@ -30,9 +30,17 @@ SOURCE_M = (5.2, 3.9)
 class Station:
     """`earshot serve` in a subprocess on 127.0.0.1 and a free port, on one database."""
 
-    def __init__(self, db: Path, log: Path) -> None:
+    def __init__(
+        self,
+        db: Path,
+        log: Path,
+        args: tuple[str, ...] = (),
+        env: dict[str, str] | None = None,
+    ) -> None:
         self.db = db
         self.log = log
+        self.args = args
+        self.env = env
         self.port = 0
         self.process: subprocess.Popen[bytes] | None = None
 
@@ -48,9 +56,10 @@ class Station:
         self.port = free_port()
         with self.log.open("ab") as log:
             self.process = subprocess.Popen(
-                [str(EARSHOT), "serve", "--db", str(self.db), "--port", str(self.port)],
+                [str(EARSHOT), "serve", "--db", str(self.db), "--port", str(self.port), *self.args],
                 stdout=log,
                 stderr=subprocess.STDOUT,
+                env=None if self.env is None else {**os.environ, **self.env},
             )
         deadline = time.monotonic() + 30.0
         while time.monotonic() < deadline:

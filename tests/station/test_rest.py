@@ -206,6 +206,23 @@ def test_bad_batches_are_refused_whole(
     assert "observation 2: evidence has 56 values" in short.json()["detail"]
     batch["observations"][2]["evidence"].append(1e39)
     assert client.post(f"{base}/observations", json=batch).status_code == 422
+    # Found by test_fuzz: a pair's largest lag or a map position that overflows.
+    wide = f"/api/sessions/{session}/robots/wide"
+    assert client.put(wide, json={"mics_m": [[-1e307, 0.0], [1e307, 0.0]]}).status_code == 422
+    far = {"seq": 5, "poses": [{"t_s": 0.0, "x_m": 1e300, "y_m": 0.0, "yaw_rad": 0.0}]}
+    assert client.post(f"{base}/poses", json=far).status_code == 422
+    endless = observation_batch(example_robot, 1, example_robot.observations[:1])
+    endless["speed_of_sound_m_s"] = 1e-300
+    overflow = client.post(f"{base}/observations", json=endless)
+    assert overflow.status_code == 422, overflow.text
+    assert "largest lag of" in overflow.json()["detail"]
+    close = f"/api/sessions/{session}/robots/close"
+    assert client.put(close, json={"mics_m": [[0.0, 0.0], [0.0, 5e-324]]}).status_code == 200
+    endless["speed_of_sound_m_s"] = 343.0
+    endless["sample_rate_hz"] = 1e-10
+    underflow = client.post(f"{close}/observations", json=endless)
+    assert underflow.status_code == 422, underflow.text
+    assert "largest lag of 0 samples" in underflow.json()["detail"]
     assert client.get(f"/api/sessions/{session}").json()["fusion"]["measurements"] == 0
     good = client.post(
         f"{base}/observations",

@@ -80,22 +80,50 @@ def bearings(
 
 @app.command()
 def demo(
+    db: Annotated[Path, typer.Option(help="The station's SQLite store.")] = Path("var/earshot.db"),
+    host: Annotated[str, typer.Option(help="Address to listen on.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option(help="TCP port to listen on.")] = 8000,
+    speed: Annotated[
+        float, typer.Option(min=0.1, max=1000.0, help="Run the mission N times faster.")
+    ] = 1.0,
+    offline: Annotated[
+        bool,
+        typer.Option(
+            "--offline", help="No station: simulate, replay and print the candidates (CI)."
+        ),
+    ] = False,
     out: Annotated[
-        Path | None, typer.Option(help="Write the simulated bundle here (default: a temp dir).")
+        Path | None,
+        typer.Option(help="Offline: write the simulated bundle here (implies --offline)."),
     ] = None,
-    seed: Annotated[int, typer.Option(help="Random seed of the simulation.")] = 7,
+    seed: Annotated[
+        int | None, typer.Option(help="Random seed of the simulation.", show_default=False)
+    ] = None,
     overrides: SetOption = None,
 ) -> None:
-    """Simulate a short mission, then show its bearings and where the victim is heard from."""
-    from rich.console import Console
+    """The station with a built-in mission fed live by a simulated robot (--offline: no station)."""
+    if offline or out is not None:
+        from rich.console import Console
 
-    from earshot.demo import run_demo
+        from earshot.demo import run_demo
 
-    params = parameters_from(overrides)
-    directory = out or Path(tempfile.mkdtemp(prefix="earshot-demo-"))
-    if (directory / "session.json").exists():
-        fail(f"{directory}: already holds a session bundle; choose another --out")
-    run_demo(directory, params, Console(), seed)
+        params = parameters_from(overrides)
+        directory = out or Path(tempfile.mkdtemp(prefix="earshot-demo-"))
+        if (directory / "session.json").exists():
+            fail(f"{directory}: already holds a session bundle; choose another --out")
+        run_demo(directory, params, Console(), 7 if seed is None else seed)
+        return
+    from pydantic import ValidationError
+
+    from earshot.station.demo_robot import DEMO_SEED, run_live_demo
+    from earshot.store import StoreError
+
+    if overrides:
+        fail("--set applies to --offline only; change the live session's parameters in the console")
+    try:
+        run_live_demo(db, host, port, speed, DEMO_SEED if seed is None else seed)
+    except (StoreError, ValidationError, ValueError) as error:
+        fail(str(error))
 
 
 @app.command()
@@ -161,7 +189,7 @@ def schema(
         Path | None, typer.Option(help="The shared-schema directory (default: the repo's).")
     ] = None,
 ) -> None:
-    """Check (or rewrite) the JSON Schemas in shared-schema/ against the backend's models."""
+    """Check (or rewrite) shared-schema/: the JSON Schemas and the station's OpenAPI document."""
     from earshot.contracts import stale_schemas, write_schemas
 
     directory = directory or REPO_SHARED_SCHEMA
@@ -181,19 +209,69 @@ def serve(
     db: Annotated[Path, typer.Option(help="The station's SQLite store.")] = Path("var/earshot.db"),
     host: Annotated[str, typer.Option(help="Address to listen on.")] = "127.0.0.1",
     port: Annotated[int, typer.Option(help="TCP port to listen on.")] = 8000,
+    tokens: Annotated[
+        Path | None,
+        typer.Option(
+            help='Tokens file (TOML or JSON): operator = "…" and a [robots] table of id = '
+            'token. Without it: EARSHOT_OPERATOR_TOKEN and EARSHOT_ROBOT_TOKENS="r1:…,r2:…". '
+            "Needed to listen beyond 127.0.0.1; given, every request needs a token."
+        ),
+    ] = None,
+    require_tokens: Annotated[
+        bool, typer.Option("--require-tokens", help="Exit 2 unless tokens are configured.")
+    ] = False,
 ) -> None:
     """Run the control station: REST under /api, the console stream under /ws."""
     from pydantic import ValidationError
 
+    from earshot.station.access import AccessError, load_tokens
     from earshot.station.serve import serve as run_station
     from earshot.station.settings import StationSettings
     from earshot.store import StoreError
 
     try:
-        settings = StationSettings(db=db, host=host, port=port)
+        access = load_tokens(tokens)
+    except AccessError as error:
+        fail(str(error))
+    if require_tokens and access is None:
+        fail("--require-tokens: no tokens (pass --tokens FILE or set EARSHOT_OPERATOR_TOKEN)")
+    try:
+        settings = StationSettings(db=db, host=host, port=port, tokens=access)
     except ValidationError as error:
         fail(str(error.errors(include_url=False)[0]["msg"]))
     try:
         run_station(settings)
-    except StoreError as error:
+    except (AccessError, StoreError) as error:
         fail(str(error))
+
+
+@app.command()
+def export(
+    session: Annotated[str, typer.Argument(help="The session's id (as the station shows it).")],
+    db: Annotated[Path, typer.Option(help="The station's SQLite store.")] = Path("var/earshot.db"),
+    export_format: Annotated[
+        str,
+        typer.Option(
+            "--format",
+            help="victims.json, pois.csv, sheet.pdf, map.tif, map.tfw or bundle.zip.",
+        ),
+    ] = "victims.json",
+    out: Annotated[
+        Path | None, typer.Option(help="Write it here (default: the format's name).")
+    ] = None,
+) -> None:
+    """Write one of a stored session's exports, as the station serves it, to a file."""
+    from earshot.station.bundles import export_command
+    from earshot.station.errors import StationError
+    from earshot.store import StoreError
+
+    if not session.isdigit():
+        fail(f"session {session!r}: a session id is a whole number (GET /api/sessions lists them)")
+    target = out or Path(export_format)
+    if target.is_dir() or not target.absolute().parent.is_dir():
+        fail(f"{target}: cannot write the export there (not a file in an existing directory)")
+    try:
+        written = export_command(db, int(session), export_format, target)
+    except (StationError, StoreError) as error:
+        fail(str(error))
+    typer.echo(f"wrote {written}")

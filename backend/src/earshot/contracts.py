@@ -1,4 +1,8 @@
-"""The JSON Schemas in shared-schema/, generated from the backend's pydantic models."""
+"""The contracts in shared-schema/, all generated: JSON Schemas and the OpenAPI document.
+
+The JSON Schemas come from the backend's pydantic models, openapi.json from the station's
+FastAPI application; none is edited by hand.
+"""
 
 from __future__ import annotations
 
@@ -45,6 +49,17 @@ def schema_documents() -> dict[str, dict[str, Any]]:
     return documents
 
 
+OPENAPI_FILE = "openapi.json"
+
+
+def openapi_document() -> dict[str, Any]:
+    """The station's OpenAPI document, as its application (default settings) serves it."""
+    from earshot.station.app import create_app
+    from earshot.station.settings import StationSettings
+
+    return create_app(StationSettings()).openapi()
+
+
 def write_schemas(directory: Path) -> list[Path]:
     """Write every schema document into `directory` (created if missing); return the paths."""
     directory.mkdir(parents=True, exist_ok=True)
@@ -67,8 +82,16 @@ def stale_schemas(directory: Path) -> list[str]:
 
 
 def _schema_texts() -> dict[str, str]:
-    """Each schema document as the exact text of its file: 2-space indent, final newline."""
-    return {
+    """Each document as the exact text of its file: 2-space indent, final newline.
+
+    The JSON Schemas keep their keys' order ($schema first); the OpenAPI document, whose
+    order follows route registration, is written with sorted keys.
+    """
+    texts = {
         file_name: json.dumps(document, indent=2, ensure_ascii=False) + "\n"
         for file_name, document in schema_documents().items()
     }
+    texts[OPENAPI_FILE] = (
+        json.dumps(openapi_document(), indent=2, ensure_ascii=False, sort_keys=True) + "\n"
+    )
+    return texts

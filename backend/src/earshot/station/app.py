@@ -5,14 +5,16 @@ from __future__ import annotations
 import asyncio
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from typing import Any
 
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from earshot.station.access import TokenGate
 from earshot.station.errors import StationError
-from earshot.station.routes import exports, maps, robots, sessions, stream, victims
+from earshot.station.routes import bundles, exports, maps, robots, sessions, stream, victims
 from earshot.station.settings import StationSettings
 from earshot.station.station import Station
 
@@ -48,10 +50,35 @@ def create_app(settings: StationSettings) -> FastAPI:
         ]
         return JSONResponse({"detail": detail}, status_code=422)
 
-    for module in (sessions, robots, victims, maps, exports, stream):
+    _document_tokens(app)
+    for module in (bundles, sessions, robots, victims, maps, exports, stream):
         app.include_router(module.router)
     app.add_middleware(BodyLimit, max_bytes=settings.max_request_bytes)
+    # Outermost: a request without a token that opens it is refused before its body is read.
+    app.add_middleware(TokenGate, tokens=settings.tokens)
     return app
+
+
+def _document_tokens(app: FastAPI) -> None:
+    """Name the bearer tokens in the OpenAPI document (optional: loopback needs none)."""
+    generate = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            document = generate()
+            document.setdefault("components", {})["securitySchemes"] = {
+                "bearer": {
+                    "type": "http",
+                    "scheme": "bearer",
+                    "description": "The operator's token, or on its own ingest a robot's "
+                    "(station/access.py); needed once the station has tokens.",
+                }
+            }
+            document["security"] = [{}, {"bearer": []}]
+            app.openapi_schema = document
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
 
 
 class BodyLimit:

@@ -70,6 +70,11 @@ multiples of this: it grows (a re-fuse) only when a robot reaches a new 5 m bloc
 REFUSE_CHUNK = 2048
 """A re-fuse checks for a newer request this often (measurements)."""
 
+MAX_LAG_SAMPLES = 1e6
+"""A pair whose largest lag (spacing × rate / speed of sound) passes this is refused: its
+evidence could not be sent, and an unbounded one overflows; so is one whose lag underflows
+to 0 (microphones a few hundred orders of magnitude apart)."""
+
 
 @dataclass(frozen=True)
 class _Target:
@@ -305,6 +310,12 @@ class LiveSession:
         with self._lock:
             self._require_robot(robot)
             geometry = PairGeometry.from_mics(self._mics[robot], sample_rate_hz, speed_of_sound_m_s)
+            if not 0.0 < geometry.max_lag_samples <= MAX_LAG_SAMPLES:
+                raise InvalidError(
+                    f"robot {robot!r}'s pair at {sample_rate_hz:g} Hz and "
+                    f"{speed_of_sound_m_s:g} m/s has a largest lag of "
+                    f"{geometry.max_lag_samples:g} samples, not in (0, {MAX_LAG_SAMPLES:g}]"
+                )
             for index, observation in enumerate(observations):
                 if observation.evidence.shape != (geometry.lag_count,):
                     raise InvalidError(

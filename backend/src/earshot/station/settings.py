@@ -6,6 +6,8 @@ from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from earshot.station.access import AccessTokens
+
 
 class StationSettings(BaseModel):
     """Where the station keeps its store, where it listens, and the limits it enforces."""
@@ -15,6 +17,9 @@ class StationSettings(BaseModel):
     db: Path = Field(Path("var/earshot.db"), description="The SQLite store (created if missing).")
     host: str = Field("127.0.0.1", description="Address to listen on.")
     port: int = Field(8000, ge=0, le=65535, description="TCP port to listen on.")
+    tokens: AccessTokens | None = Field(
+        None, description="Who may use the station (access.py); None: open, loopback only."
+    )
     max_request_bytes: int = Field(
         32 * 1024 * 1024, ge=1024, description="Largest request body (uploads, batches), bytes."
     )

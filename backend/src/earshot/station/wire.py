@@ -13,6 +13,10 @@ from earshot.store import SessionSettings
 INT64_MAX = 2**63 - 1
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+OnRobot = Annotated[float, Field(allow_inf_nan=False, ge=-10.0, le=10.0)]
+"""A microphone coordinate in the robot frame, m: within 10 m of the robot's origin."""
+OnMap = Annotated[float, Field(allow_inf_nan=False, ge=-1e7, le=1e7)]
+"""A map coordinate, m: bounded so that a pose plus its pair never overflows."""
 BatchSeq = Annotated[
     int, Field(ge=0, le=INT64_MAX, description="Per-robot batch number, 0, 1, 2, …")
 ]
@@ -71,7 +75,7 @@ class SessionList(_Body):
 class RobotRegistration(_Body):
     """A robot joins a session with its microphone pair's positions (robot frame, m)."""
 
-    mics_m: tuple[tuple[Finite, Finite], tuple[Finite, Finite]] = Field(
+    mics_m: tuple[tuple[OnRobot, OnRobot], tuple[OnRobot, OnRobot]] = Field(
         description="Microphone 0 and microphone 1, (x, y) in the robot frame, m."
     )
 
@@ -80,8 +84,8 @@ class PoseIn(_Body):
     """A robot pose at a robot-clock time, map frame."""
 
     t_s: Finite
-    x_m: Finite
-    y_m: Finite
+    x_m: OnMap
+    y_m: OnMap
     yaw_rad: Finite
 
 

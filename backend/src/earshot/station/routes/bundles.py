@@ -1,0 +1,41 @@
+"""Session bundles: import one into a new session, export a session as one."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, File, Response, UploadFile
+
+from earshot.station import bundles
+from earshot.station.routes.common import SessionDep, StationDep
+from earshot.station.wire import SessionOut
+
+router = APIRouter(prefix="/api/sessions")
+
+
+@router.post(
+    "/import",
+    status_code=201,
+    tags=["sessions"],
+    responses={
+        400: {"description": "Not a .zip or .tar.gz, or a member outside the bundle."},
+        413: {"description": "The upload, or what it unpacks to, is over the limit."},
+        422: {"description": "The bundle cannot be read (the message names the file)."},
+    },
+)
+def import_session(
+    station: StationDep,
+    file: Annotated[UploadFile, File(description="A session bundle, .zip or .tar.gz.")],
+) -> SessionOut:
+    """Replay a session bundle into a new session (its audio archived); the new session."""
+    return bundles.import_bundle(station, file.file, file.filename or "").info()
+
+
+@router.get("/{sid}/export/bundle.zip", response_class=Response, tags=["exports"])
+def bundle_zip(live: SessionDep, station: StationDep) -> Response:
+    """The session as a session bundle, with its archived audio (`earshot replay` reads it)."""
+    return Response(
+        bundles.export_bundle(station, live),
+        media_type="application/zip",
+        headers={"Content-Disposition": 'attachment; filename="bundle.zip"'},
+    )
