@@ -21,6 +21,7 @@ from websockets.sync.client import connect
 
 from earshot.dsp.estimator import Observation
 from earshot.station import frames
+from earshot.station.wire import ObservationIn
 
 EARSHOT = Path(sys.executable).with_name("earshot")
 SOURCE_M = (5.2, 3.9)
@@ -121,17 +122,6 @@ class RecordedRobot:
     observations: list[Observation]
 
 
-def observation_json(observation: Observation) -> dict[str, Any]:
-    return {
-        "t_s": observation.t_s,
-        "duration_s": observation.duration_s,
-        "energy_dbfs": observation.energy_dbfs,
-        "evidence": [float(value) for value in observation.evidence],
-        "noise_deviation": observation.noise_deviation,
-        "peaks": [{"lag_samples": p.lag_samples, "score": p.score} for p in observation.peaks],
-    }
-
-
 def create_session(client: httpx.Client, name: str = "arena-run-3") -> int:
     response = client.post(
         "/api/sessions",
@@ -184,7 +174,7 @@ def observation_batch(
         "seq": seq,
         "sample_rate_hz": robot.sample_rate_hz,
         "speed_of_sound_m_s": robot.speed_of_sound_m_s,
-        "observations": [observation_json(o) for o in observations],
+        "observations": [ObservationIn.of(o).model_dump() for o in observations],
     }
 
 

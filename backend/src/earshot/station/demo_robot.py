@@ -37,6 +37,7 @@ from earshot.sim.freefield import PointSource, mic_positions_world, render_free_
 from earshot.sim.ladar import arena_map
 from earshot.sim.scenario import Room, Wall
 from earshot.sim.signals import knocking, voice, whistle
+from earshot.station.wire import ObservationIn
 
 log = logging.getLogger("earshot.demo")
 
@@ -273,20 +274,9 @@ class DemoRobot:
             "seq": self._next_seq(),
             "sample_rate_hz": SAMPLE_RATE_HZ,
             "speed_of_sound_m_s": SPEED_OF_SOUND_M_S,
-            "observations": [_observation_json(o) for o in observations],
+            "observations": [ObservationIn.of(o).model_dump() for o in observations],
         }
         _ok(client.post(f"{robot}/observations", json=body))
-
-
-def _observation_json(observation: Observation) -> dict[str, Any]:
-    return {
-        "t_s": observation.t_s,
-        "duration_s": observation.duration_s,
-        "energy_dbfs": observation.energy_dbfs,
-        "evidence": [float(value) for value in observation.evidence],
-        "noise_deviation": observation.noise_deviation,
-        "peaks": [{"lag_samples": p.lag_samples, "score": p.score} for p in observation.peaks],
-    }
 
 
 def _ok(response: httpx.Response) -> dict[str, Any]:

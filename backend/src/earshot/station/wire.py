@@ -7,6 +7,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, RootModel
 
+from earshot.dsp.estimator import Observation
 from earshot.export.victims import Victim
 from earshot.store import SessionSettings
 
@@ -141,6 +142,18 @@ class ObservationIn(_Body):
     )
     noise_deviation: Finite = Field(ge=0.0, description="Its deviation under pure noise.")
     peaks: list[PeakIn] = Field(default_factory=list, max_length=16)
+
+    @classmethod
+    def of(cls, observation: Observation) -> ObservationIn:
+        """The wire form of an estimator's observation, as a robot sends it."""
+        return cls(
+            t_s=observation.t_s,
+            duration_s=observation.duration_s,
+            energy_dbfs=observation.energy_dbfs,
+            evidence=[float(value) for value in observation.evidence],
+            noise_deviation=observation.noise_deviation,
+            peaks=[PeakIn(lag_samples=p.lag_samples, score=p.score) for p in observation.peaks],
+        )
 
 
 class ObservationBatch(_Body):
