@@ -9,6 +9,7 @@ path a robot's ingest takes (poses, then observation batches, stored as measurem
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import json
 import shutil
@@ -16,6 +17,7 @@ import stat
 import tarfile
 import tempfile
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from typing import IO, BinaryIO
@@ -145,39 +147,35 @@ def _member_path(root: Path, name: str) -> Path | None:
     return root.joinpath(*parts)
 
 
+@dataclass(frozen=True)
+class _Member:
+    """One entry of an uploaded archive, whatever the archive's kind."""
+
+    name: str
+    size: int
+    is_dir: bool
+    is_plain: bool
+    """A regular file or a directory: no links, devices or other special entries."""
+    open: Callable[[], IO[bytes] | None]
+
+
 def _unzip(upload: BinaryIO, root: Path) -> None:
     try:
         archive = zipfile.ZipFile(upload)
     except zipfile.BadZipFile as error:
         raise BundleUploadError(f"the upload is not a readable zip archive ({error})") from None
     with archive:
-        members = archive.infolist()
-        total = 0
-        for member in members:
-            kind = stat.S_IFMT(member.external_attr >> 16)
-            if kind and kind not in (stat.S_IFREG, stat.S_IFDIR):
-                raise BundleUploadError(
-                    f"member {member.filename!r}: only files and directories are allowed"
-                )
-            _member_path(root, member.filename)
-            total += member.file_size
-        if total > UNPACKED_MAX_BYTES:
-            raise UploadTooLargeError(
-                f"the bundle unpacks to {total} bytes, over the limit of {UNPACKED_MAX_BYTES}"
+        members = [
+            _Member(
+                name=info.filename,
+                size=info.file_size,
+                is_dir=info.is_dir(),
+                is_plain=stat.S_IFMT(info.external_attr >> 16) in (0, stat.S_IFREG, stat.S_IFDIR),
+                open=functools.partial(archive.open, info),
             )
-        for member in members:
-            target = _member_path(root, member.filename)
-            if target is None:
-                continue
-            if member.is_dir():
-                target.mkdir(parents=True, exist_ok=True)
-                continue
-            target.parent.mkdir(parents=True, exist_ok=True)
-            try:
-                with archive.open(member) as source, target.open("wb") as sink:
-                    _copy_limited(source, sink, member.file_size, member.filename)
-            except (zipfile.BadZipFile, OSError, NotImplementedError) as error:
-                raise BundleUploadError(f"member {member.filename!r}: {error}") from None
+            for info in archive.infolist()
+        ]
+        _extract(members, root, (zipfile.BadZipFile, OSError, NotImplementedError))
 
 
 def _untar(upload: BinaryIO, root: Path) -> None:
@@ -187,38 +185,55 @@ def _untar(upload: BinaryIO, root: Path) -> None:
         raise BundleUploadError(f"the upload is not a readable .tar.gz archive ({error})") from None
     with archive:
         try:
-            members = archive.getmembers()
+            infos = archive.getmembers()
         except (tarfile.TarError, OSError, EOFError) as error:
             raise BundleUploadError(f"the .tar.gz archive is damaged ({error})") from None
-        total = 0
-        for member in members:
-            if not (member.isfile() or member.isdir()):
-                raise BundleUploadError(
-                    f"member {member.name!r}: only files and directories are allowed "
-                    "(no links or devices)"
-                )
-            _member_path(root, member.name)
-            total += member.size
-        if total > UNPACKED_MAX_BYTES:
-            raise UploadTooLargeError(
-                f"the bundle unpacks to {total} bytes, over the limit of {UNPACKED_MAX_BYTES}"
+        members = [
+            _Member(
+                name=info.name,
+                size=info.size,
+                is_dir=info.isdir(),
+                is_plain=info.isfile() or info.isdir(),
+                open=functools.partial(archive.extractfile, info),
             )
-        for member in members:
-            target = _member_path(root, member.name)
-            if target is None:
-                continue
-            if member.isdir():
-                target.mkdir(parents=True, exist_ok=True)
-                continue
-            target.parent.mkdir(parents=True, exist_ok=True)
-            try:
-                source = archive.extractfile(member)
-                if source is None:
-                    raise BundleUploadError(f"member {member.name!r}: cannot be read")
-                with source, target.open("wb") as sink:
-                    _copy_limited(source, sink, member.size, member.name)
-            except (tarfile.TarError, OSError, EOFError) as error:
-                raise BundleUploadError(f"member {member.name!r}: {error}") from None
+            for info in infos
+        ]
+        _extract(members, root, (tarfile.TarError, OSError, EOFError))
+
+
+def _extract(
+    members: list[_Member], root: Path, read_errors: tuple[type[BaseException], ...]
+) -> None:
+    """Check every member first (kind, path, total size), then unpack them under `root`."""
+    total = 0
+    for member in members:
+        if not member.is_plain:
+            raise BundleUploadError(
+                f"member {member.name!r}: only files and directories are allowed "
+                "(no links or devices)"
+            )
+        _member_path(root, member.name)
+        total += member.size
+    if total > UNPACKED_MAX_BYTES:
+        raise UploadTooLargeError(
+            f"the bundle unpacks to {total} bytes, over the limit of {UNPACKED_MAX_BYTES}"
+        )
+    for member in members:
+        target = _member_path(root, member.name)
+        if target is None:
+            continue
+        if member.is_dir:
+            target.mkdir(parents=True, exist_ok=True)
+            continue
+        target.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            source = member.open()
+            if source is None:
+                raise BundleUploadError(f"member {member.name!r}: cannot be read")
+            with source, target.open("wb") as sink:
+                _copy_limited(source, sink, member.size, member.name)
+        except read_errors as error:
+            raise BundleUploadError(f"member {member.name!r}: {error}") from None
 
 
 def _copy_limited(source: IO[bytes], sink: IO[bytes], declared: int, name: str) -> None:
