@@ -30,6 +30,11 @@ REPO_SHARED_SCHEMA = Path(__file__).resolve().parents[3] / "shared-schema"
 
 REPO_SHARED_SCHEMA = Path(__file__).resolve().parents[3] / "shared-schema"
 
+DEFAULT_DB = Path("var/earshot.db")
+DbOption = Annotated[Path, typer.Option(help="The station's SQLite store.")]
+HostOption = Annotated[str, typer.Option(help="Address to listen on.")]
+PortOption = Annotated[int, typer.Option(help="TCP port to listen on.")]
+
 SetOption = Annotated[
     list[str] | None,
     typer.Option(
@@ -80,9 +85,9 @@ def bearings(
 
 @app.command()
 def demo(
-    db: Annotated[Path, typer.Option(help="The station's SQLite store.")] = Path("var/earshot.db"),
-    host: Annotated[str, typer.Option(help="Address to listen on.")] = "127.0.0.1",
-    port: Annotated[int, typer.Option(help="TCP port to listen on.")] = 8000,
+    db: DbOption = DEFAULT_DB,
+    host: HostOption = "127.0.0.1",
+    port: PortOption = 8000,
     speed: Annotated[
         float, typer.Option(min=0.1, max=1000.0, help="Run the mission N times faster.")
     ] = 1.0,
@@ -206,9 +211,9 @@ def schema(
 
 @app.command()
 def serve(
-    db: Annotated[Path, typer.Option(help="The station's SQLite store.")] = Path("var/earshot.db"),
-    host: Annotated[str, typer.Option(help="Address to listen on.")] = "127.0.0.1",
-    port: Annotated[int, typer.Option(help="TCP port to listen on.")] = 8000,
+    db: DbOption = DEFAULT_DB,
+    host: HostOption = "127.0.0.1",
+    port: PortOption = 8000,
     tokens: Annotated[
         Path | None,
         typer.Option(
@@ -248,7 +253,7 @@ def serve(
 @app.command()
 def export(
     session: Annotated[str, typer.Argument(help="The session's id (as the station shows it).")],
-    db: Annotated[Path, typer.Option(help="The station's SQLite store.")] = Path("var/earshot.db"),
+    db: DbOption = DEFAULT_DB,
     export_format: Annotated[
         str,
         typer.Option(
