@@ -38,7 +38,9 @@ def schema_documents() -> dict[str, dict[str, Any]]:
     """Return each shared-schema file name mapped to its JSON Schema document."""
     documents = {}
     for file_name, (model, title) in _SCHEMA_MODELS.items():
-        schema = model.model_json_schema()
+        # The station's messages are what it sends: their schema is of the serialised form.
+        mode = "serialization" if model is StationMessage else "validation"
+        schema = model.model_json_schema(mode=mode)
         schema.pop("title", None)
         documents[file_name] = {
             "$schema": JSON_SCHEMA_DIALECT,

@@ -24,7 +24,14 @@ BatchSeq = Annotated[
 
 
 class _Body(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+    # What the station sends always carries its defaulted fields (a message's `type`), so
+    # the output schemas (OpenAPI responses, station-messages) mark them required.
+    model_config = ConfigDict(
+        extra="forbid",
+        frozen=True,
+        allow_inf_nan=False,
+        json_schema_serialization_defaults_required=True,
+    )
 
 
 class SessionCreate(_Body):
