@@ -438,7 +438,7 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
           <span>{bar.label}</span>
         </div>
         <output className="cursor" aria-label="Cursor position">
-          {cursor ? `x ${cursor[0].toFixed(2)} m, y ${cursor[1].toFixed(2)} m` : '—'}
+          {cursor ? cursorText(cursor, grid) : '—'}
         </output>
         {bounds && <HeatLegend low={bounds[0]} high={bounds[1]} />}
       </div>
@@ -469,6 +469,15 @@ function HeatLegend({ low, high }: { low: number; high: number }) {
       </figcaption>
     </figure>
   );
+}
+
+/** The cursor's position, and the grid's layers under it. */
+function cursorText([x_m, y_m]: [number, number], grid: ConsoleState['grid']): string {
+  const where = `x ${x_m.toFixed(2)} m, y ${y_m.toFixed(2)} m`;
+  const cell = grid?.cellAt(x_m, y_m);
+  if (!grid || !cell) return where;
+  const i = cell.row * grid.geometry.width + cell.col;
+  return `${where} · evidence ${grid.layers.value[i]!.toFixed(2)} · ${grid.layers.touches[i]} touches`;
 }
 
 function formatTick(value: number): string {

@@ -2,8 +2,8 @@
  * The station's binary grid frames, version 1 (shared-schema/frames.md).
  *
  * A 28-byte little-endian header, then one plane per bit of the layer mask, widest cell
- * type first, each `rows × cols` cells row by row. Planes are viewed in place when the
- * buffer's alignment allows it (it always does for a WebSocket message's own buffer).
+ * type first, each `rows × cols` cells row by row. The header is 28 bytes and planes come
+ * widest first, so every plane starts aligned and is viewed in place, not copied.
  */
 
 export const FRAME_MAGIC = 'ESGF';
@@ -99,11 +99,7 @@ export function decodeFrame(buffer: ArrayBuffer): GridFrame {
   let offset = FRAME_HEADER_BYTES;
   for (const name of present) {
     const Plane = PLANE_TYPES[name];
-    const plane =
-      offset % Plane.BYTES_PER_ELEMENT === 0
-        ? new Plane(buffer, offset, cells)
-        : new Plane(buffer.slice(offset, offset + cells * Plane.BYTES_PER_ELEMENT));
-    (layers as Record<LayerName, unknown>)[name] = plane;
+    (layers as Record<LayerName, unknown>)[name] = new Plane(buffer, offset, cells);
     offset += cells * Plane.BYTES_PER_ELEMENT;
   }
   return { kind, seq, row0, col0, rows, cols, layers };

@@ -83,11 +83,6 @@ export class SoundGrid {
     return { kind: 'applied', rect, complete: this.complete };
   }
 
-  /** The index of cell (row, col) in the layers. */
-  index(row: number, col: number): number {
-    return row * this.geometry.width + col;
-  }
-
   /** The cell holding the map point (x, y) in metres, or null outside the grid. */
   cellAt(x_m: number, y_m: number): { row: number; col: number } | null {
     const { origin_x_m, origin_y_m, cell_m, width, height } = this.geometry;

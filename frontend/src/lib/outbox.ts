@@ -41,7 +41,7 @@ let counter = 0;
 
 export class Outbox {
   private queue: QueuedDecision[];
-  private sending = false;
+  private sending: Promise<void> | null = null;
 
   constructor(
     private readonly api: StationApi,
@@ -76,30 +76,38 @@ export class Outbox {
   }
 
   /** Send what is queued, in order, stopping at the first one the station cannot be reached for. */
-  async flush(): Promise<void> {
-    if (this.sending) return;
-    this.sending = true;
+  flush(): Promise<void> {
+    this.sending ??= this.sendAll();
+    return this.sending;
+  }
+
+  private async sendAll(): Promise<void> {
     try {
-      while (this.queue.length > 0) {
-        const item = this.queue[0]!;
-        let victim: Victim;
-        try {
-          victim = await this.send(item);
-        } catch (error) {
-          if (error instanceof ApiError && !error.unreachable) {
-            this.queue.shift();
-            this.save();
-            this.events.refused(item, error.message);
-            continue;
-          }
-          return;
-        }
-        this.queue.shift();
-        this.save();
-        this.events.sent(item, victim);
-      }
+      await this.sendQueued();
     } finally {
-      this.sending = false;
+      // Cleared in the same turn as the queue is found empty: a later push starts a new flush.
+      this.sending = null;
+    }
+  }
+
+  private async sendQueued(): Promise<void> {
+    while (this.queue.length > 0) {
+      const item = this.queue[0]!;
+      let victim: Victim;
+      try {
+        victim = await this.send(item);
+      } catch (error) {
+        if (error instanceof ApiError && !error.unreachable) {
+          this.queue.shift();
+          this.save();
+          this.events.refused(item, error.message);
+          continue;
+        }
+        return;
+      }
+      this.queue.shift();
+      this.save();
+      this.events.sent(item, victim);
     }
   }
 
