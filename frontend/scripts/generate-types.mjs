@@ -19,7 +19,8 @@ async function readSchema(name) {
 
 /** A JSON Schema with $defs as an OpenAPI document whose components are those definitions. */
 function asComponents(schema, rootName) {
-  const { $defs = {}, $schema: _dialect, $id: _id, title: _title, ...root } = schema;
+  const { $defs = {}, ...root } = schema;
+  for (const key of ['$schema', '$id', 'title']) delete root[key];
   const text = JSON.stringify({ ...$defs, [rootName]: root }).replaceAll(
     '"#/$defs/',
     '"#/components/schemas/',

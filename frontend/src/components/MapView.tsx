@@ -182,6 +182,21 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
     }
   }, [extent, view.width]);
 
+  // A victim selected in the list is brought into view.
+  const selectedVictim = victims.find((victim) => victim.id === state.selected) ?? null;
+  const selectedRef = useRef(selectedVictim);
+  selectedRef.current = selectedVictim;
+  // Only a new selection moves the view, not the victim's updates while it is selected.
+  useEffect(() => {
+    const victim = selectedRef.current;
+    if (victim === null) return;
+    const v = viewRef.current;
+    const [x, y] = toScreen(v, victim.x_m, victim.y_m);
+    if (x < 40 || y < 40 || x > v.width - 40 || y > v.height - 40) {
+      setView({ ...v, centreX_m: victim.x_m, centreY_m: victim.y_m });
+    }
+  }, [state.selected]);
+
   drawRef.current = () => {
     const canvas = canvasRef.current;
     if (canvas === null) return;
@@ -333,7 +348,7 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
   }, []);
 
   const bar = scaleBar(view);
-  const selected = victims.find((victim) => victim.id === state.selected) ?? null;
+  const selected = selectedVictim;
   const bounds = grid?.valueBounds ?? null;
 
   return (

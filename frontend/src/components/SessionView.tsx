@@ -33,7 +33,8 @@ interface Props {
 }
 
 export function SessionView({ api, sessionId, onLeave }: Props) {
-  const store = useMemo(() => new ConsoleStore(), [sessionId]);
+  // The view is keyed by its session: one store for its lifetime.
+  const [store] = useState(() => new ConsoleStore());
   const state = useSyncExternalStore(store.subscribe, store.getState);
   const [layers, setLayers] = useState(INITIAL_LAYERS);
   const [tab, setTab] = useState<Tab>('victims');
@@ -61,7 +62,8 @@ export function SessionView({ api, sessionId, onLeave }: Props) {
     };
   }, [api, sessionId, store, outbox]);
 
-  const victims = useMemo(() => shownVictims(state), [state.victims, state.pending, state.session]);
+  const { victims: listed, pending, session } = state;
+  const victims = useMemo(() => shownVictims({ victims: listed, pending, session }), [listed, pending, session]);
 
   const decide = useCallback((decision: Decision) => outbox.push(sessionId, decision), [outbox, sessionId]);
   const judge = useCallback(

@@ -1,4 +1,5 @@
 /** The victims and candidates, most confident first, with their status as a word. */
+import { useEffect, useRef } from 'react';
 import type { ShownVictim } from '../lib/store';
 import { StatusWord } from './StatusWord';
 
@@ -20,6 +21,10 @@ export function formatTime(t_s: number | null): string {
 }
 
 export function VictimList({ victims, selected, onSelect, onJudge, onOpenSheet, onUndo, canUndo }: Props) {
+  const list = useRef<HTMLOListElement | null>(null);
+  useEffect(() => {
+    list.current?.querySelector(`[data-victim-id="${selected}"]`)?.scrollIntoView({ block: 'nearest' });
+  }, [selected]);
   return (
     <section className="panel victims" aria-labelledby="victims-title">
       <header className="panel-head">
@@ -32,7 +37,7 @@ export function VictimList({ victims, selected, onSelect, onJudge, onOpenSheet, 
       {victims.length === 0 ? (
         <p className="empty">Nothing heard yet.</p>
       ) : (
-        <ol className="victim-list" aria-label="Victims by confidence">
+        <ol className="victim-list" aria-label="Victims by confidence" ref={list}>
           {victims.map((victim) => (
             <li
               key={victim.id}

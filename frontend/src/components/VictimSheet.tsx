@@ -5,7 +5,7 @@ import type { ShownVictim } from '../lib/store';
 import { StatusWord } from './StatusWord';
 import { formatTime } from './VictimList';
 
-export const SIGNS: { name: keyof SignsOfLife & string; label: string }[] = [
+export const SIGNS: { name: 'sound' | 'visual' | 'heat' | 'co2' | 'motion'; label: string }[] = [
   { name: 'sound', label: 'Sound' },
   { name: 'visual', label: 'Visual' },
   { name: 'heat', label: 'Heat' },

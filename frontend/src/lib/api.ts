@@ -41,7 +41,7 @@ export class ApiError extends Error {
 /** The station's `detail`, pydantic's list of errors included, as one line. */
 export function detailText(body: unknown): string | null {
   if (typeof body !== 'object' || body === null || !('detail' in body)) return null;
-  const detail = (body as { detail: unknown }).detail;
+  const detail = body.detail;
   if (typeof detail === 'string') return detail;
   if (Array.isArray(detail)) {
     return detail

@@ -49,7 +49,13 @@ export class StationLink {
     socket.onmessage = (event: MessageEvent<string | ArrayBuffer>) => {
       if (typeof event.data === 'string') {
         this.text(event.data);
-      } else if (this.store.receiveFrame(event.data) === 'resync') {
+        return;
+      }
+      // Applying a binary frame (decode, cells, pixel buffers): the e2e tests read this.
+      const started = performance.now();
+      const verdict = this.store.receiveFrame(event.data);
+      performance.measure('earshot:frame', { start: started, end: performance.now() });
+      if (verdict === 'resync') {
         this.resync();
       } else {
         this.maybeLive();

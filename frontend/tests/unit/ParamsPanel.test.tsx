@@ -12,8 +12,9 @@ afterEach(() => {
 
 function panel(parameters: Record<string, unknown> = defaults, refusing = false) {
   const changes: Record<string, unknown>[] = [];
-  const onChange = vi.fn(async (change: Record<string, unknown>) => {
+  const onChange = vi.fn((change: Record<string, unknown>) => {
     changes.push(change);
+    return Promise.resolve();
   });
   const view = render(<ParamsPanel parameters={parameters} refusing={refusing} onChange={onChange} />);
   return { changes, onChange, view };
@@ -73,9 +74,7 @@ describe('ParamsPanel', () => {
   });
 
   it('shows the station refusing a change beside the parameter', async () => {
-    const onChange = vi.fn(async () => {
-      throw new Error('cell_m: these parameters make a grid too large');
-    });
+    const onChange = vi.fn(() => Promise.reject(new Error('cell_m: these parameters make a grid too large')));
     render(<ParamsPanel parameters={defaults} refusing={false} onChange={onChange} />);
     const input = screen.getByLabelText('Cell M (m)');
     fireEvent.change(input, { target: { value: '0.01' } });

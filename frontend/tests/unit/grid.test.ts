@@ -60,7 +60,8 @@ describe('SoundGrid', () => {
 
   it('ignores a frame that leaves the grid', () => {
     const grid = new SoundGrid(geometry, [-2, 3], 0, 0);
-    expect(grid.apply(frame('delta', 1, 2, 3, [[1, 2]]))).toMatchObject({ kind: 'ignored', reason: expect.stringMatching(/leaves/) });
+    const outcome = grid.apply(frame('delta', 1, 2, 3, [[1, 2]]));
+    expect(outcome.kind === 'ignored' && outcome.reason).toMatch(/leaves the 3×4 grid/);
   });
 
   it('finds the cell of a map point, lower-left corner at the origin', () => {
