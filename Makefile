@@ -9,7 +9,7 @@ VENV := backend/.venv
 SYNCED := $(VENV)/.synced
 EARSHOT := $(VENV)/bin/earshot
 
-.PHONY: help setup demo test lint typecheck unit bench bench-accuracy schema clean
+.PHONY: help setup demo test lint typecheck unit bench bench-accuracy schema console clean
 
 help:
 	@echo "make demo    run the demo mission (sets itself up)"
@@ -17,6 +17,7 @@ help:
 	@echo "make bench   benchmarks: delay estimation against SNR and its throughput, fusion speed"
 	@echo "make bench-accuracy  localisation accuracy over the scenario suite, per sensor model"
 	@echo "make schema  regenerate shared-schema/ from the backend's models"
+	@echo "make console build the operator console (Node.js): the station serves it at /"
 
 $(SYNCED): backend/pyproject.toml backend/uv.lock
 	@$(UV) --version >/dev/null 2>&1 || $(PYTHON) -m pip install --quiet --disable-pip-version-check uv
@@ -54,6 +55,10 @@ bench-accuracy: setup
 
 schema: setup
 	$(EARSHOT) schema --write
+
+console:
+	@command -v npm >/dev/null || { echo "make console needs Node.js and npm (https://nodejs.org)"; exit 2; }
+	cd frontend && npm ci && npm run build
 
 clean:
 	rm -rf $(VENV) bench/out

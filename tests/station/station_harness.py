@@ -26,6 +26,9 @@ from earshot.station.wire import ObservationIn
 EARSHOT = Path(sys.executable).with_name("earshot")
 SOURCE_M = (5.2, 3.9)
 """Where the example bundle's source is."""
+OPERATOR = "operator-token-0123456789"
+R1 = "robot-one-token-0123456789"
+R2 = "robot-two-token-0123456789"
 
 
 class Station:
@@ -91,6 +94,17 @@ class Station:
 
     def client(self) -> httpx.Client:
         return httpx.Client(base_url=self.url, timeout=30.0)
+
+
+def bearer(token: str) -> dict[str, str]:
+    return {"Authorization": f"Bearer {token}"}
+
+
+def tokens_file(directory: Path) -> Path:
+    """A tokens file of the operator and robots r1 and r2 in `directory`."""
+    path = directory / "tokens.toml"
+    path.write_text(f'operator = "{OPERATOR}"\n\n[robots]\nr1 = "{R1}"\nr2 = "{R2}"\n')
+    return path
 
 
 def free_port() -> int:

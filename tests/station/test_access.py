@@ -11,28 +11,25 @@ from pathlib import Path
 
 import httpx
 import pytest
-from station_harness import EARSHOT, Station, create_session, free_port
+from station_harness import (
+    EARSHOT,
+    OPERATOR,
+    R1,
+    R2,
+    Station,
+    bearer,
+    create_session,
+    free_port,
+    tokens_file,
+)
 from websockets.exceptions import InvalidStatus
 from websockets.sync.client import connect
 
 from earshot.station.access import AccessError, RedactTokens, is_loopback, load_tokens
 
-OPERATOR = "operator-token-0123456789"
-R1 = "robot-one-token-0123456789"
-R2 = "robot-two-token-0123456789"
 WRONG = "nobody-holds-this-token-0123"
 MICS = [[0.0, 0.1], [0.0, -0.1]]
 POSES = {"seq": 0, "poses": [{"t_s": 0.0, "x_m": 1.0, "y_m": 1.0, "yaw_rad": 0.0}]}
-
-
-def bearer(token: str) -> dict[str, str]:
-    return {"Authorization": f"Bearer {token}"}
-
-
-def tokens_file(directory: Path) -> Path:
-    path = directory / "tokens.toml"
-    path.write_text(f'operator = "{OPERATOR}"\n\n[robots]\nr1 = "{R1}"\nr2 = "{R2}"\n')
-    return path
 
 
 def clean_env() -> dict[str, str]:

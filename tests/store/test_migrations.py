@@ -49,6 +49,29 @@ def test_a_later_migration_runs_on_the_data_of_the_earlier_ones(tmp_path: Path) 
     assert pragma(path, "user_version") == SCHEMA_VERSION + 1
 
 
+def test_a_version_1_store_gains_the_published_candidates_and_keeps_its_facts(
+    tmp_path: Path,
+) -> None:
+    path = tmp_path / "earshot.db"
+    at = "2026-12-14T10:00:00.000000+00:00"
+    with closing(raw_connection(path)) as connection:
+        migrate(connection, MIGRATIONS[:1])
+        connection.execute(
+            "INSERT INTO sessions (name, created_at, settings_json) VALUES ('before', ?, '{}')",
+            (at,),
+        )
+        connection.execute(
+            "INSERT INTO decisions (session_id, victim_id, decided_at, who, kind, payload_json) "
+            "VALUES (1, 3, ?, 'kim', 'confirm', '{\"x_m\": 1.0, \"y_m\": 2.0}')",
+            (at,),
+        )
+    with Store.open(path) as store:
+        assert [(d.victim_id, d.kind) for d in store.decisions(1)] == [(3, "confirm")]
+        assert store.published_candidates(1) == []
+        store.publish_candidates(1, {4: (1.0, 1.0)})
+    assert pragma(path, "user_version") == SCHEMA_VERSION
+
+
 def test_a_failing_migration_leaves_the_previous_version_whole(tmp_path: Path) -> None:
     path = tmp_path / "earshot.db"
     Store.open(path).close()

@@ -15,7 +15,13 @@ from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters
 from earshot.poses import PoseTable
-from earshot.store import ArchivedRecording, SessionSettings, Store, StoreError
+from earshot.store import (
+    ArchivedRecording,
+    PublishedCandidate,
+    SessionSettings,
+    Store,
+    StoreError,
+)
 
 MICS_M = ((0.0, 0.1), (0.0, -0.1))
 SETTINGS = SessionSettings(
@@ -243,6 +249,41 @@ def test_bad_decisions_are_refused(
     with pytest.raises(StoreError, match=problem):
         store.record_decision(session, victim_id, "kim", kind, payload)  # type: ignore[arg-type]
     assert store.decisions(session) == []
+
+
+def test_published_candidates_are_the_last_listed_and_every_id_ever(
+    db_path: Path, session: int
+) -> None:
+    with Store.open(db_path) as store:
+        assert store.published_candidates(session) == []
+        store.publish_candidates(session, {1: (5.25, 3.9), 2: (1.0, 1.0)})
+        store.publish_candidates(session, {2: (1.1, 1.0), 4: (7.0, -2.0)})
+        other = store.create_session("other").id
+        store.publish_candidates(other, {1: (0.0, 0.0)})
+    with Store.open(db_path) as store:
+        assert store.published_candidates(session) == [
+            PublishedCandidate(1, 5.25, 3.9, listed=False),
+            PublishedCandidate(2, 1.1, 1.0, listed=True),
+            PublishedCandidate(4, 7.0, -2.0, listed=True),
+        ]
+        store.publish_candidates(session, {})
+        assert [p.listed for p in store.published_candidates(session)] == [False] * 3
+        assert store.published_candidates(other) == [PublishedCandidate(1, 0.0, 0.0, True)]
+
+
+@pytest.mark.parametrize(
+    ("listed", "problem"),
+    [({0: (1.0, 1.0)}, "victim_id"), ({1: (math.inf, 1.0)}, "x_m"), ({1: (1.0, math.nan)}, "y_m")],
+)
+def test_bad_published_candidates_are_refused_whole(
+    store: Store, session: int, listed: dict[int, tuple[float, float]], problem: str
+) -> None:
+    store.publish_candidates(session, {3: (1.0, 1.0)})
+    with pytest.raises(StoreError, match=problem):
+        store.publish_candidates(session, {5: (2.0, 2.0), **listed})
+    assert store.published_candidates(session) == [PublishedCandidate(3, 1.0, 1.0, True)]
+    with pytest.raises(StoreError, match="no session 99"):
+        store.publish_candidates(99, {})
 
 
 def test_the_ladar_map_is_the_last_one_loaded(db_path: Path, session: int) -> None:

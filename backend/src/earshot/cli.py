@@ -219,19 +219,28 @@ def serve(
         typer.Option(
             help='Tokens file (TOML or JSON): operator = "…" and a [robots] table of id = '
             'token. Without it: EARSHOT_OPERATOR_TOKEN and EARSHOT_ROBOT_TOKENS="r1:…,r2:…". '
-            "Needed to listen beyond 127.0.0.1; given, every request needs a token."
+            "Needed to listen beyond 127.0.0.1; given, every API and stream request needs "
+            "a token (the console's files need none)."
         ),
     ] = None,
     require_tokens: Annotated[
         bool, typer.Option("--require-tokens", help="Exit 2 unless tokens are configured.")
     ] = False,
+    console_dir: Annotated[
+        Path | None,
+        typer.Option(
+            help="The built console (index.html, assets/) to serve at /. Default: "
+            "EARSHOT_CONSOLE_DIR, else the repository's frontend/dist (`make console`).",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
-    """Run the control station: REST under /api, the console stream under /ws."""
+    """Run the control station: REST under /api, the console stream under /ws, the console at /."""
     from pydantic import ValidationError
 
     from earshot.station.access import AccessError, load_tokens
     from earshot.station.serve import serve as run_station
-    from earshot.station.settings import StationSettings
+    from earshot.station.settings import StationSettings, default_console_dir
     from earshot.store import StoreError
 
     try:
@@ -241,7 +250,13 @@ def serve(
     if require_tokens and access is None:
         fail("--require-tokens: no tokens (pass --tokens FILE or set EARSHOT_OPERATOR_TOKEN)")
     try:
-        settings = StationSettings(db=db, host=host, port=port, tokens=access)
+        settings = StationSettings(
+            db=db,
+            host=host,
+            port=port,
+            tokens=access,
+            console_dir=console_dir or default_console_dir(),
+        )
     except ValidationError as error:
         fail(str(error.errors(include_url=False)[0]["msg"]))
     try:

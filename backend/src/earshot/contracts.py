@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel
 
@@ -39,7 +39,9 @@ def schema_documents() -> dict[str, dict[str, Any]]:
     documents = {}
     for file_name, (model, title) in _SCHEMA_MODELS.items():
         # The station's messages are what it sends: their schema is of the serialised form.
-        mode = "serialization" if model is StationMessage else "validation"
+        mode: Literal["validation", "serialization"] = (
+            "serialization" if model is StationMessage else "validation"
+        )
         schema = model.model_json_schema(mode=mode)
         schema.pop("title", None)
         documents[file_name] = {

@@ -15,7 +15,7 @@ VictimStatus = Literal["candidate", "confirmed", "rejected"]
 class SignsOfLife(BaseModel):
     """What shows the victim is alive: true, false, or null for not assessed."""
 
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="allow", json_schema_serialization_defaults_required=True)
 
     sound: bool | None = None
     visual: bool | None = None
@@ -27,7 +27,7 @@ class SignsOfLife(BaseModel):
 class Victim(BaseModel):
     """One victim or candidate, in the map frame."""
 
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="allow", json_schema_serialization_defaults_required=True)
 
     id: int = Field(
         ge=1, description="Stable for the life of the session; the same on every export."
@@ -51,7 +51,7 @@ class Victim(BaseModel):
 class VictimExport(BaseModel):
     """A session's victims with every parameter the map was made with."""
 
-    model_config = ConfigDict(extra="allow")
+    model_config = ConfigDict(extra="allow", json_schema_serialization_defaults_required=True)
 
     format: Literal["earshot-victims/1"] = VICTIMS_FORMAT
     session: str = Field(description="Session name.")

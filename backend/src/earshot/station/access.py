@@ -1,7 +1,9 @@
 """Who may use the station: the operator's token, one token per robot, checked on every request.
 
 On loopback without tokens the station is open. Once tokens are configured (and they must be
-to listen on any other address), every request but ``GET /api/health`` carries one:
+to listen on any other address), every request to the API (``/api``, but ``GET /api/health``),
+the stream (``/ws``) and the API's documentation (``/docs``, ``/redoc``, ``/openapi.json``)
+carries one:
 
 - REST: ``Authorization: Bearer <token>``;
 - the console stream ``/ws/sessions/{sid}``: the same header, or (browsers cannot set headers
@@ -13,6 +15,10 @@ robot's own ingest: ``PUT /api/sessions/{sid}/robots/{rid}`` and ``POST .../{rid
 robot wrote is always written by that robot. No token, or one the station does not know, is
 answered 401; a known token on a route it does not open, 403. Tokens are compared in constant
 time and never logged.
+
+Every other GET or HEAD is the console's built files (console.py), which hold no mission
+data: they are open, so that a browser can load the console, which then asks for the
+operator's token and sends it on every API call and as the stream's ``?token=``.
 """
 
 from __future__ import annotations
@@ -41,11 +47,15 @@ from pydantic import (
 from starlette.responses import JSONResponse
 from starlette.types import ASGIApp, Receive, Scope, Send
 
+from earshot.station.console import first_segment, is_console_path
+
 MIN_TOKEN_CHARS = 16
 OPERATOR_ENV = "EARSHOT_OPERATOR_TOKEN"
 ROBOTS_ENV = "EARSHOT_ROBOT_TOKENS"
 LOOPBACK_HOSTS = frozenset({"127.0.0.1", "::1", "localhost"})
 OPEN_PATHS = frozenset({"/api/health"})
+API_DOCS = frozenset({"docs", "redoc", "openapi.json"})
+"""First path segments of the API's documentation, which a token guards like the API."""
 CLOSE_UNAUTHORISED = 4401
 _ROBOT_ID = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 _INGEST = re.compile(r"^/api/sessions/[^/]+/robots/(?P<rid>[^/]+)(?:/poses|/observations)?/?$")
@@ -184,7 +194,7 @@ class TokenGate:
     @staticmethod
     def _refusal(scope: Scope, tokens: AccessTokens) -> tuple[int, str] | None:
         path: str = scope["path"]
-        if scope["type"] == "http" and path in OPEN_PATHS:
+        if scope["type"] == "http" and (path in OPEN_PATHS or _console_file(scope)):
             return None
         token = _presented(scope)
         if token is None:
@@ -203,6 +213,12 @@ class TokenGate:
         if role == "operator":
             return None
         return 403, "a robot's token opens only that robot's ingest"
+
+
+def _console_file(scope: Scope) -> bool:
+    """Whether an HTTP request is for the console's files: a GET off the API, stream and docs."""
+    path: str = scope["path"]
+    return is_console_path(scope["method"], path) and first_segment(path) not in API_DOCS
 
 
 def _presented(scope: Scope) -> str | None:

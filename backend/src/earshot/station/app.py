@@ -1,4 +1,4 @@
-"""The station's web application: REST under /api, the console stream under /ws."""
+"""The station's web application: REST under /api, the console stream under /ws, the console."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from fastapi.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from earshot.station.access import TokenGate
+from earshot.station.console import ConsoleFiles
 from earshot.station.errors import StationError
 from earshot.station.routes import bundles, exports, maps, robots, sessions, stream, victims
 from earshot.station.settings import StationSettings
@@ -53,6 +54,8 @@ def create_app(settings: StationSettings) -> FastAPI:
     _document_tokens(app)
     for module in (bundles, sessions, robots, victims, maps, exports, stream):
         app.include_router(module.router)
+    # What no route answers: the console's files, else the JSON 404 (and 405s stay 405s).
+    app.router.default = ConsoleFiles(settings.console_dir, app.router.default)
     app.add_middleware(BodyLimit, max_bytes=settings.max_request_bytes)
     # Outermost: a request without a token that opens it is refused before its body is read.
     app.add_middleware(TokenGate, tokens=settings.tokens)

@@ -3,7 +3,9 @@
 Measurements are facts, the map is a view: every accepted measurement is stored, then
 fused, then the changed cells are pushed. Everything the map shows is a function of the
 stored log, the session's last parameters and its LADAR map, so the same code builds it
-on a restart, after a parameter change and after the grid grows (`refuse`).
+on a restart, after a parameter change and after the grid grows (`refuse`). The ids of
+its candidates are published to the store as they change, so that a restart gives each
+region the id the consoles knew it by.
 
 Threads: requests (FastAPI's worker threads) ingest under the session's lock; one worker
 thread per session re-fuses the whole log off the event loop, coalescing rapid changes
@@ -180,7 +182,11 @@ class LiveSession:
         self._occupancy = None if self._ladar is None else occupancy_of(self._ladar)
         self._generation = 0
         params = self.parameters
-        self._book = VictimBook(fold(store.decisions(self.id)), params.merge_radius_m)
+        self._book = VictimBook(
+            fold(store.decisions(self.id)),
+            params.merge_radius_m,
+            store.published_candidates(self.id),
+        )
         self._consoles: set[Console] = set()
         self._seq = 0
         self._candidates = _Candidates()
@@ -518,8 +524,16 @@ class LiveSession:
         self._place()
 
     def _place(self) -> None:
-        """Give the regions victim ids and push the victims when they changed."""
+        """Give the regions victim ids, publish them, and push the victims when they changed."""
         placed = self._book.place(self._candidates.regions, self._fused_params.merge_radius_m)
+        listed = self._book.unpublished()
+        if listed is not None:
+            try:
+                self._store.publish_candidates(self.id, listed)
+            except StoreError as error:  # the victims are still listed; the next place retries
+                log.warning("session %d: candidate ids not stored: %s", self.id, error)
+            else:
+                self._book.published(listed)
         victims = [victim_of(p, self._hearing.hearing(self._log, *_where(p))) for p in placed]
         self._hearing.keep_only(_where(p) for p in placed)
         if victims != self._candidates.victims:
@@ -536,32 +550,63 @@ class LiveSession:
     def decide(
         self, victim_id: int, kind: DecisionKind, payload: dict[str, object], who: str
     ) -> Victim:
-        """Store the operator's decision about a listed victim; returns the victim after it."""
+        """Store the operator's decision about a listed victim; returns the victim after it.
+
+        NotFoundError for a victim not listed; ConflictError for an undo of a victim with
+        no confirm or reject to undo.
+        """
         with self._lock:
             current = {victim.id: victim for victim in self.victims()}
             if victim_id not in current:
                 raise NotFoundError(f"no victim {victim_id} in session {self.id}")
-            victim = current[victim_id]
-            try:
-                decision = self._store.record_decision(
-                    self.id, victim_id, who, kind, {"x_m": victim.x_m, "y_m": victim.y_m, **payload}
+            if kind == "undo" and not self._book.undoable(victim_id):
+                raise ConflictError(
+                    f"victim {victim_id} of session {self.id} has no confirm or reject to undo"
                 )
-            except StoreError as error:
-                raise InvalidError(str(error)) from None
-            self._book.record(decision)
-            self._broadcast(
-                [
-                    DecisionMessage(
-                        victim_id=victim_id,
-                        kind=kind,
-                        who=who,
-                        decided_at=decision.decided_at,
-                        payload=decision.payload,
-                    ).model_dump_json()
-                ]
+            victim = current[victim_id]
+            return self._record(
+                victim_id, kind, {"x_m": victim.x_m, "y_m": victim.y_m, **payload}, who
             )
-            self._place()
-            return next(v for v in self._candidates.victims if v.id == victim_id)
+
+    def add_victim(self, x_m: float, y_m: float, notes: str, who: str) -> Victim:
+        """Add a victim the operator saw at (x_m, y_m): confirmed, with a new id; returns it.
+
+        InvalidError when the place is off the session's grid.
+        """
+        with self._lock:
+            grid = self._view.geometry
+            x1_m = grid.origin_x_m + grid.width * grid.cell_m
+            y1_m = grid.origin_y_m + grid.height * grid.cell_m
+            if not (grid.origin_x_m <= x_m <= x1_m and grid.origin_y_m <= y_m <= y1_m):
+                raise InvalidError(
+                    f"({x_m:g}, {y_m:g}) m is off session {self.id}'s grid, which spans "
+                    f"x {grid.origin_x_m:g} … {x1_m:g} m and y {grid.origin_y_m:g} … {y1_m:g} m"
+                )
+            payload: dict[str, object] = {"x_m": x_m, "y_m": y_m, "notes": notes}
+            return self._record(self._book.new_id(), "manual_add", payload, who)
+
+    def _record(
+        self, victim_id: int, kind: DecisionKind, payload: dict[str, object], who: str
+    ) -> Victim:
+        """Store a decision, fold it in, push it and the victims; returns the victim after it."""
+        try:
+            decision = self._store.record_decision(self.id, victim_id, who, kind, payload)
+        except StoreError as error:
+            raise InvalidError(str(error)) from None
+        self._book.record(decision)
+        self._broadcast(
+            [
+                DecisionMessage(
+                    victim_id=victim_id,
+                    kind=kind,
+                    who=who,
+                    decided_at=decision.decided_at,
+                    payload=decision.payload,
+                ).model_dump_json()
+            ]
+        )
+        self._place()
+        return next(v for v in self._candidates.victims if v.id == victim_id)
 
     # Parameters and the LADAR map
 

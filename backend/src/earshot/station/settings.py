@@ -2,11 +2,29 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from pydantic import BaseModel, ConfigDict, Field
 
 from earshot.station.access import AccessTokens
+
+CONSOLE_DIR_ENV = "EARSHOT_CONSOLE_DIR"
+REPO_CONSOLE_DIR = Path(__file__).resolve().parents[4] / "frontend" / "dist"
+"""Where `make console` builds the console when Earshot runs from its source tree (the
+Docker image keeps the same layout under /app, and sets EARSHOT_CONSOLE_DIR too)."""
+
+
+def default_console_dir() -> Path | None:
+    """Where the console's built files are by default.
+
+    EARSHOT_CONSOLE_DIR if set; else the source tree's frontend/dist (built or not yet)
+    when Earshot runs from one; else None.
+    """
+    configured = os.environ.get(CONSOLE_DIR_ENV, "").strip()
+    if configured:
+        return Path(configured)
+    return REPO_CONSOLE_DIR if REPO_CONSOLE_DIR.parent.is_dir() else None
 
 
 class StationSettings(BaseModel):
@@ -19,6 +37,11 @@ class StationSettings(BaseModel):
     port: int = Field(8000, ge=0, le=65535, description="TCP port to listen on.")
     tokens: AccessTokens | None = Field(
         None, description="Who may use the station (access.py); None: open, loopback only."
+    )
+    console_dir: Path | None = Field(
+        default_factory=default_console_dir,
+        description="The console's built files (index.html, assets/), served at /; read on "
+        "every request, so a console built later is served without a restart. None: none.",
     )
     max_request_bytes: int = Field(
         32 * 1024 * 1024, ge=1024, description="Largest request body (uploads, batches), bytes."

@@ -9,7 +9,7 @@ from pydantic import BaseModel, ConfigDict, Field, RootModel
 
 from earshot.dsp.estimator import Observation
 from earshot.export.victims import Victim
-from earshot.store import SessionSettings
+from earshot.store import DecisionKind, SessionSettings
 
 INT64_MAX = 2**63 - 1
 
@@ -214,6 +214,14 @@ class VictimPatch(_Body):
     signs_of_life: SignsOfLifePatch | None = None
 
 
+class VictimCreate(_Body):
+    """A victim the operator saw (on camera, on site) at a place on the map: added confirmed."""
+
+    x_m: OnMap = Field(description="Where, map frame, m: inside the session's grid.")
+    y_m: OnMap = Field(description="Where, map frame, m: inside the session's grid.")
+    notes: str = Field("", max_length=10_000, description="What the operator saw.")
+
+
 class VictimList(_Body):
     """The session's victims, shaped as in the victim export."""
 
@@ -309,7 +317,10 @@ class DecisionMessage(_Body):
 
     type: Literal["decision"] = "decision"
     victim_id: int
-    kind: str
+    kind: DecisionKind = Field(
+        description="confirm, reject, undo (back to the status before the latest confirm or "
+        "reject), note, signs_of_life, or manual_add (a victim the operator added by hand)."
+    )
     who: str
     decided_at: datetime.datetime
     payload: dict[str, Any]

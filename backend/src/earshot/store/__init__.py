@@ -2,7 +2,9 @@
 
 Sessions, robots, poses, measurements with their evidence, parameter changes, operator
 decisions, LADAR maps and the archived audio index, in one SQLite file with a versioned
-schema. Everything here is a fact: written once, committed before the call returns.
+schema. Everything here is a fact, written once and committed before the call returns;
+the one exception is the candidate ids the station published (its memory of them,
+rewritten as they move).
 """
 
 from earshot.store.records import (
@@ -11,6 +13,7 @@ from earshot.store.records import (
     DecisionKind,
     LadarMap,
     ParameterChange,
+    PublishedCandidate,
     RobotRecord,
     SessionRecord,
     SessionSettings,
@@ -26,6 +29,7 @@ __all__ = [
     "DecisionKind",
     "LadarMap",
     "ParameterChange",
+    "PublishedCandidate",
     "RobotRecord",
     "SessionRecord",
     "SessionSettings",

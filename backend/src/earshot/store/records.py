@@ -83,6 +83,20 @@ class Decision:
 
 
 @dataclass(frozen=True)
+class PublishedCandidate:
+    """A candidate's id as the station published it, and where its region stood then.
+
+    `listed`: the station lists it now (unjudged, its region on the map); an id no longer
+    listed is kept so that no later candidate is given it again.
+    """
+
+    victim_id: int
+    x_m: float
+    y_m: float
+    listed: bool
+
+
+@dataclass(frozen=True)
 class LadarMap:
     """A LADAR map in the ROS map_server format: the YAML text and its image file, as loaded."""
 

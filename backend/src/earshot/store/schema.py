@@ -5,7 +5,9 @@ Each migration runs in one transaction together with the version bump, so a data
 always at exactly one version, also after a crash mid-migration. A database written by a
 newer Earshot (a higher version than this code knows) is refused, never downgraded.
 
-Fact tables are append-only: triggers refuse UPDATE and DELETE on them.
+Fact tables are append-only: triggers refuse UPDATE and DELETE on them. The one table that
+is not a fact, `candidate_ids`, is the station's memory of the candidate ids it published
+(so that a restart gives each region its id back); it is rewritten as the map changes.
 """
 
 from __future__ import annotations
@@ -137,7 +139,19 @@ _VERSION_1: Migration = (
     *(statement for table in _FACT_TABLES for statement in _append_only(table)),
 )
 
-MIGRATIONS: tuple[Migration, ...] = (_VERSION_1,)
+_VERSION_2: Migration = (
+    """CREATE TABLE candidate_ids (
+        session_id INTEGER NOT NULL REFERENCES sessions (id),
+        victim_id INTEGER NOT NULL CHECK (victim_id >= 1),
+        x_m REAL NOT NULL,
+        y_m REAL NOT NULL,
+        listed INTEGER NOT NULL CHECK (listed IN (0, 1)),
+        published_at TEXT NOT NULL,
+        PRIMARY KEY (session_id, victim_id)
+    ) STRICT""",
+)
+
+MIGRATIONS: tuple[Migration, ...] = (_VERSION_1, _VERSION_2)
 """Every migration in order: migration i takes a database from version i to version i + 1.
 
 Append new migrations; never edit one that has shipped.

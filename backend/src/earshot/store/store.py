@@ -1,8 +1,9 @@
 """The station's store: sessions, robots and their batches of poses and measurements.
 
 `Store` is the one class the rest of Earshot uses; the operator's facts (parameters,
-decisions, the LADAR map, the audio index) come from `MissionRecords`, the connection
-and its transactions from `Database`.
+decisions, the LADAR map, the audio index) come from `MissionRecords`, the candidate ids
+the station published from `PublishedCandidates`, the connection and its transactions
+from `Database`.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from earshot.store import validate
 from earshot.store.codec import MEASUREMENT_COLUMNS, measurement_of_row, measurement_row
 from earshot.store.database import mics_of_json, now_text, row_id, time_of_text
 from earshot.store.mission import MissionRecords
+from earshot.store.published import PublishedCandidates
 from earshot.store.records import RobotRecord, SessionRecord, SessionSettings, StoreError
 
 BatchKind = Literal["poses", "measurements"]
@@ -44,11 +46,12 @@ _SELECT_ROBOTS = """
 """
 
 
-class Store(MissionRecords):
+class Store(MissionRecords, PublishedCandidates):
     """The facts of every session, in one SQLite file: open it with `Store.open(path)`.
 
     Sessions, robots, batches, poses, measurements, parameter changes, operator decisions,
-    LADAR maps and the archived audio index. Every write is one transaction.
+    LADAR maps and the archived audio index; beside them the candidate ids the station
+    published. Every write is one transaction.
     """
 
     # Sessions and robots

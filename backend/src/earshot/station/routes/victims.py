@@ -9,7 +9,7 @@ from fastapi import APIRouter
 from earshot.export.victims import Victim
 from earshot.station.errors import InvalidError
 from earshot.station.routes.common import OperatorDep, SessionDep
-from earshot.station.wire import VictimList, VictimPatch
+from earshot.station.wire import VictimCreate, VictimList, VictimPatch
 
 router = APIRouter(prefix="/api/sessions/{sid}/victims", tags=["victims"])
 
@@ -18,6 +18,16 @@ router = APIRouter(prefix="/api/sessions/{sid}/victims", tags=["victims"])
 def list_victims(live: SessionDep) -> VictimList:
     """Every victim and candidate, by id, shaped as in the victim export."""
     return VictimList(victims=live.victims())
+
+
+@router.post("", status_code=201)
+def add_victim(body: VictimCreate, live: SessionDep, who: OperatorDep) -> Victim:
+    """Add a victim the operator saw at a place on the map: confirmed, with a new id.
+
+    A candidate region within the merge radius is matched to it, as to any judged victim;
+    a place off the session's grid is refused (422, saying where the grid is).
+    """
+    return live.add_victim(body.x_m, body.y_m, body.notes, who)
 
 
 @router.post("/{vid}/confirm")
@@ -30,6 +40,15 @@ def confirm(vid: int, live: SessionDep, who: OperatorDep) -> Victim:
 def reject(vid: int, live: SessionDep, who: OperatorDep) -> Victim:
     """Reject a candidate: it stays rejected (and off the exported sheets)."""
     return live.decide(vid, "reject", {}, who)
+
+
+@router.post("/{vid}/undo")
+def undo(vid: int, live: SessionDep, who: OperatorDep) -> Victim:
+    """Undo the victim's latest confirm or reject: it gets back the status it had before.
+
+    Each undo goes one decision further back; with none left to undo: 409.
+    """
+    return live.decide(vid, "undo", {}, who)
 
 
 @router.patch("/{vid}")
