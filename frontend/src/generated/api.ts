@@ -369,7 +369,14 @@ export interface paths {
          */
         get: operations["list_victims_api_sessions__sid__victims_get"];
         put?: never;
-        post?: never;
+        /**
+         * Add Victim
+         * @description Add a victim the operator saw at a place on the map: confirmed, with a new id.
+         *
+         *     A candidate region within the merge radius is matched to it, as to any judged victim;
+         *     a place off the session's grid is refused (422, saying where the grid is).
+         */
+        post: operations["add_victim_api_sessions__sid__victims_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -430,6 +437,28 @@ export interface paths {
          * @description Reject a candidate: it stays rejected (and off the exported sheets).
          */
         post: operations["reject_api_sessions__sid__victims__vid__reject_post"];
+        delete?: never;
+        options?: never;
+        head?: never;
+        patch?: never;
+        trace?: never;
+    };
+    "/api/sessions/{sid}/victims/{vid}/undo": {
+        parameters: {
+            query?: never;
+            header?: never;
+            path?: never;
+            cookie?: never;
+        };
+        get?: never;
+        put?: never;
+        /**
+         * Undo
+         * @description Undo the victim's latest confirm or reject: it gets back the status it had before.
+         *
+         *     Each undo goes one decision further back; with none left to undo: 409.
+         */
+        post: operations["undo_api_sessions__sid__victims__vid__undo_post"];
         delete?: never;
         options?: never;
         head?: never;
@@ -977,6 +1006,28 @@ export interface components {
             y_m: number;
         } & {
             [key: string]: unknown;
+        };
+        /**
+         * VictimCreate
+         * @description A victim the operator saw (on camera, on site) at a place on the map: added confirmed.
+         */
+        VictimCreate: {
+            /**
+             * Notes
+             * @description What the operator saw.
+             * @default
+             */
+            notes: string;
+            /**
+             * X M
+             * @description Where, map frame, m: inside the session's grid.
+             */
+            x_m: number;
+            /**
+             * Y M
+             * @description Where, map frame, m: inside the session's grid.
+             */
+            y_m: number;
         };
         /**
          * VictimList
@@ -1666,6 +1717,44 @@ export interface operations {
             };
         };
     };
+    add_victim_api_sessions__sid__victims_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description Who makes the change (stored with it). */
+                "x-operator"?: string | null;
+            };
+            path: {
+                sid: number;
+            };
+            cookie?: never;
+        };
+        requestBody: {
+            content: {
+                "application/json": components["schemas"]["VictimCreate"];
+            };
+        };
+        responses: {
+            /** @description Successful Response */
+            201: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Victim"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
     patch_victim_api_sessions__sid__victims__vid__patch: {
         parameters: {
             query?: never;
@@ -1741,6 +1830,41 @@ export interface operations {
         };
     };
     reject_api_sessions__sid__victims__vid__reject_post: {
+        parameters: {
+            query?: never;
+            header?: {
+                /** @description Who makes the change (stored with it). */
+                "x-operator"?: string | null;
+            };
+            path: {
+                vid: number;
+                sid: number;
+            };
+            cookie?: never;
+        };
+        requestBody?: never;
+        responses: {
+            /** @description Successful Response */
+            200: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["Victim"];
+                };
+            };
+            /** @description Validation Error */
+            422: {
+                headers: {
+                    [name: string]: unknown;
+                };
+                content: {
+                    "application/json": components["schemas"]["HTTPValidationError"];
+                };
+            };
+        };
+    };
+    undo_api_sessions__sid__victims__vid__undo_post: {
         parameters: {
             query?: never;
             header?: {

@@ -16,8 +16,12 @@ export interface components {
             type: "decision";
             /** Victim Id */
             victim_id: number;
-            /** Kind */
-            kind: string;
+            /**
+             * Kind
+             * @description confirm, reject, undo (back to the status before the latest confirm or reject), note, signs_of_life, or manual_add (a victim the operator added by hand).
+             * @enum {string}
+             */
+            kind: "confirm" | "reject" | "note" | "signs_of_life" | "manual_add" | "undo";
             /** Who */
             who: string;
             /**
