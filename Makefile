@@ -8,8 +8,13 @@ UV := $(PYTHON) -m uv
 VENV := backend/.venv
 SYNCED := $(VENV)/.synced
 EARSHOT := $(VENV)/bin/earshot
+NODE_SYNCED := frontend/node_modules/.synced
+CONSOLE_BUILT := frontend/dist/index.html
+CONSOLE_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.config.ts \
+	shared-schema/parameters.schema.json -type f 2>/dev/null)
 
-.PHONY: help setup demo test lint typecheck unit bench bench-accuracy schema console clean
+.PHONY: help setup demo test lint typecheck unit console-check e2e chromium bench bench-accuracy \
+	schema console clean
 
 help:
 	@echo "make demo    run the demo mission (sets itself up)"
@@ -18,6 +23,7 @@ help:
 	@echo "make bench-accuracy  localisation accuracy over the scenario suite, per sensor model"
 	@echo "make schema  regenerate shared-schema/ from the backend's models"
 	@echo "make console build the operator console (Node.js): the station serves it at /"
+	@echo "make e2e     the console's browser tests (Chromium) against a live demo station"
 
 $(SYNCED): backend/pyproject.toml backend/uv.lock
 	@$(UV) --version >/dev/null 2>&1 || $(PYTHON) -m pip install --quiet --disable-pip-version-check uv
@@ -26,7 +32,17 @@ $(SYNCED): backend/pyproject.toml backend/uv.lock
 
 setup: $(SYNCED)
 
-demo: setup
+$(NODE_SYNCED): frontend/package.json frontend/package-lock.json
+	@command -v npm >/dev/null || { echo "the console needs Node.js 20+ and npm (https://nodejs.org)"; exit 2; }
+	cd frontend && npm ci --no-audit --no-fund --loglevel=error
+	@touch $@
+
+$(CONSOLE_BUILT): $(NODE_SYNCED) $(CONSOLE_SOURCES)
+	cd frontend && npm run --silent build -- --logLevel warn
+
+console: $(CONSOLE_BUILT)
+
+demo: setup console
 	$(EARSHOT) demo --db var/demo.db
 
 lint: setup
@@ -39,7 +55,23 @@ typecheck: setup
 unit: setup
 	cd backend && $(UV) run --frozen pytest -q
 
-test: lint typecheck unit
+# The console: its generated types are current, ESLint, tsc (strict), Vitest.
+console-check: $(NODE_SYNCED)
+	cd frontend && npm run --silent types:check
+	cd frontend && npm run --silent lint
+	cd frontend && npm run --silent typecheck
+	cd frontend && npm run --silent test
+
+# Debian's Chromium for the browser tests (Playwright's own download is not used).
+chromium:
+	@command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \
+		{ echo "the browser tests need Chromium at /usr/bin/chromium (apt-get install chromium)"; exit 2; }
+
+e2e: setup console chromium
+	cd frontend && npx playwright test
+
+test: lint typecheck unit console-check
 
 bench: setup
 	@command -v espeak-ng >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
@@ -55,10 +87,6 @@ bench-accuracy: setup
 
 schema: setup
 	$(EARSHOT) schema --write
-
-console:
-	@command -v npm >/dev/null || { echo "make console needs Node.js and npm (https://nodejs.org)"; exit 2; }
-	cd frontend && npm ci && npm run build
 
 clean:
 	rm -rf $(VENV) bench/out
