@@ -46,8 +46,8 @@ demo: setup console
 	$(EARSHOT) demo --db var/demo.db
 
 lint: setup
-	cd backend && $(UV) run --frozen ruff check src ../tests ../bench
-	cd backend && $(UV) run --frozen ruff format --check src ../tests ../bench
+	cd backend && $(UV) run --frozen ruff check src ../tests ../bench ../frontend/tests/e2e
+	cd backend && $(UV) run --frozen ruff format --check src ../tests ../bench ../frontend/tests/e2e
 
 typecheck: setup
 	cd backend && $(UV) run --frozen mypy src
@@ -71,7 +71,7 @@ chromium:
 e2e: setup console chromium
 	cd frontend && npx playwright test
 
-test: lint typecheck unit console-check
+test: lint typecheck unit console-check e2e
 
 bench: setup
 	@command -v espeak-ng >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \

@@ -11,6 +11,7 @@ import { mapThresholds, occupancyPixels, parsePgm } from '../lib/ladar';
 import { LayerPixels } from '../lib/paint';
 import type { ConsoleStore, ConsoleState, ShownVictim } from '../lib/store';
 import { type Extent, fitTo, panBy, scaleBar, toMap, toScreen, type View, zoomAt } from '../lib/view';
+import { measure } from '../lib/timing';
 import { StatusWord } from './StatusWord';
 
 export interface MapLayers {
@@ -283,7 +284,7 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
         }
       }
     }
-    performance.measure('earshot:draw', { start: started, end: performance.now() });
+    measure('earshot:draw', started);
   };
 
   useEffect(() => {
@@ -392,7 +393,7 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
         (() => {
           const [x, y] = toScreen(view, selected.x_m, selected.y_m);
           return (
-            <div className="popup" role="dialog" aria-label={`Victim ${selected.id}`} style={{ left: x + 18, top: y + 18 }}>
+            <div className="popup" role="dialog" aria-label={`Victim ${selected.id}`} style={popupPlace(view, x, y)}>
               <strong>Victim {selected.id}</strong> <StatusWord status={selected.status} unsent={selected.unsent} />
               <div className="popup-line">
                 ({selected.x_m.toFixed(2)}, {selected.y_m.toFixed(2)}) m · confidence {Math.round(selected.confidence * 100)} %
@@ -415,7 +416,7 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
         (() => {
           const [x, y] = toScreen(view, addAt[0], addAt[1]);
           return (
-            <div className="popup" role="dialog" aria-label="Add a victim" style={{ left: x + 12, top: y + 12 }}>
+            <div className="popup" role="dialog" aria-label="Add a victim" style={popupPlace(view, x, y)}>
               <div className="popup-line">
                 ({addAt[0].toFixed(2)}, {addAt[1].toFixed(2)}) m
               </div>
@@ -484,6 +485,18 @@ function HeatLegend({ low, high }: { low: number; high: number }) {
       </figcaption>
     </figure>
   );
+}
+
+/** The popup's size, px, as the stylesheet lays it out (about). */
+const POPUP_W_PX = 260;
+const POPUP_H_PX = 120;
+
+/** Where a popup for the point (x, y) goes: beside it, flipped to stay inside the view. */
+export function popupPlace(view: View, x: number, y: number): { left: number; top: number } {
+  const gap = 16;
+  const left = x + gap + POPUP_W_PX <= view.width ? x + gap : Math.max(4, x - gap - POPUP_W_PX);
+  const top = y + gap + POPUP_H_PX <= view.height ? y + gap : Math.max(4, y - gap - POPUP_H_PX);
+  return { left, top };
 }
 
 /** The cursor's position, and the grid's layers under it. */

@@ -56,8 +56,8 @@ export function ParamsPanel({ parameters, refusing, onChange }: Props) {
     if (timer.current !== null) clearTimeout(timer.current);
   }, []);
 
-  const changed = fields.filter((f) => f.name in parameters && differsFromDefault(f, parameters[f.name]));
-  const groups = [...GROUPS.map((g) => g.title), 'Other'];
+  const changed = fields.filter((f) => f.live && f.name in parameters && differsFromDefault(f, parameters[f.name]));
+  const groups = [...GROUPS, { title: 'Other', live: true }];
   return (
     <section className="panel params" aria-labelledby="params-title">
       <header className="panel-head">
@@ -73,22 +73,32 @@ export function ParamsPanel({ parameters, refusing, onChange }: Props) {
           Reset all ({changed.length})
         </button>
       </header>
-      {groups.map((group) => {
-        const inGroup = fields.filter((f) => f.group === group && f.name in parameters);
+      {groups.map(({ title, live }) => {
+        const inGroup = fields.filter((f) => f.group === title && f.name in parameters);
         if (inGroup.length === 0) return null;
-        return (
-          <fieldset key={group} className="param-group">
-            <legend>{group}</legend>
-            {inGroup.map((field) => (
-              <ParameterRow
-                key={field.name}
-                field={field}
-                value={parameters[field.name]}
-                error={error[field.name] ?? null}
-                onChange={change}
-              />
-            ))}
+        const rows = inGroup.map((field) => (
+          <ParameterRow
+            key={field.name}
+            field={field}
+            value={parameters[field.name]}
+            error={error[field.name] ?? null}
+            onChange={live ? change : null}
+          />
+        ));
+        return live ? (
+          <fieldset key={title} className="param-group">
+            <legend>{title}</legend>
+            {rows}
           </fieldset>
+        ) : (
+          <details key={title} className="param-group fixed">
+            <summary>{title}: fixed when measured</summary>
+            <p className="param-help">
+              The robots computed each measurement with these; a re-fuse cannot change them. They apply when a
+              recording is replayed (<code>earshot replay --set</code>).
+            </p>
+            {rows}
+          </details>
         );
       })}
     </section>
@@ -99,10 +109,12 @@ interface RowProps {
   field: ParameterField;
   value: unknown;
   error: string | null;
-  onChange: (name: string, value: unknown, now: boolean) => void;
+  /** Where changes go; null shows the parameter read-only. */
+  onChange: ((name: string, value: unknown, now: boolean) => void) | null;
 }
 
 export function ParameterRow({ field, value, error, onChange }: RowProps) {
+  const readOnly = onChange === null;
   const [text, setText] = useState(String(value));
   const [invalid, setInvalid] = useState<string | null>(null);
   useEffect(() => {
@@ -119,7 +131,7 @@ export function ParameterRow({ field, value, error, onChange }: RowProps) {
       return;
     }
     setInvalid(null);
-    onChange(field.name, parsed.value, now);
+    onChange?.(field.name, parsed.value, now);
   };
   const hint = degreesHint(field, value);
   const problem = invalid ?? error;
@@ -141,10 +153,16 @@ export function ParameterRow({ field, value, error, onChange }: RowProps) {
             id={id}
             type="checkbox"
             checked={value === true}
-            onChange={(event) => onChange(field.name, event.target.checked, true)}
+            disabled={readOnly}
+            onChange={(event) => onChange?.(field.name, event.target.checked, true)}
           />
         ) : field.kind === 'choice' ? (
-          <select id={id} value={String(value)} onChange={(event) => commit(event.target.value, true)}>
+          <select
+            id={id}
+            value={String(value)}
+            disabled={readOnly}
+            onChange={(event) => commit(event.target.value, true)}
+          >
             {field.choices.map((choice) => (
               <option key={choice} value={choice}>
                 {choice}
@@ -160,6 +178,7 @@ export function ParameterRow({ field, value, error, onChange }: RowProps) {
                 min={field.minimum}
                 max={field.maximum}
                 step={sliderStep(field)}
+                disabled={readOnly}
                 value={Number(text) || 0}
                 onChange={(event) => {
                   setText(event.target.value);
@@ -171,6 +190,7 @@ export function ParameterRow({ field, value, error, onChange }: RowProps) {
               id={id}
               type="text"
               inputMode="decimal"
+              readOnly={readOnly}
               value={text}
               aria-invalid={problem !== null}
               aria-describedby={`${id}-help`}
@@ -186,8 +206,8 @@ export function ParameterRow({ field, value, error, onChange }: RowProps) {
         <button
           type="button"
           aria-label={`Reset ${field.title} to ${String(field.default)}`}
-          disabled={!differs}
-          onClick={() => onChange(field.name, field.default, true)}
+          disabled={readOnly || !differs}
+          onClick={() => onChange?.(field.name, field.default, true)}
         >
           Reset
         </button>

@@ -6,7 +6,7 @@ import { useCallback, useEffect, useMemo, useState, useSyncExternalStore } from 
 import type { SignsOfLife, StationApi, Victim } from '../lib/api';
 import { StationLink } from '../lib/link';
 import { type Decision, Outbox } from '../lib/outbox';
-import { ConsoleStore, shownVictims } from '../lib/store';
+import { ConsoleStore, type ConsoleState, shownVictims } from '../lib/store';
 import { ExportsPanel } from './ExportsPanel';
 import { LAYER_NAMES, type MapLayers, MapView } from './MapView';
 import { ParamsPanel } from './ParamsPanel';
@@ -39,6 +39,20 @@ export function SessionView({ api, sessionId, onLeave }: Props) {
   const [layers, setLayers] = useState(INITIAL_LAYERS);
   const [tab, setTab] = useState<Tab>('victims');
   const [sheet, setSheet] = useState<number | null>(null);
+
+  // The console's verdicts outlive a reload (in this tab), so that Undo still works.
+  const verdictsKey = `earshot.verdicts.${sessionId}`;
+  useEffect(() => {
+    try {
+      const kept: unknown = JSON.parse(sessionStorage.getItem(verdictsKey) ?? '[]');
+      if (Array.isArray(kept)) store.restoreVerdicts(kept as ConsoleState['verdicts']);
+    } catch {
+      // Nothing usable kept: Undo starts empty.
+    }
+  }, [store, verdictsKey]);
+  useEffect(() => {
+    sessionStorage.setItem(verdictsKey, JSON.stringify(state.verdicts));
+  }, [state.verdicts, verdictsKey]);
 
   const outbox = useMemo(
     () =>
@@ -142,7 +156,7 @@ export function SessionView({ api, sessionId, onLeave }: Props) {
           </span>
         )}
         <span className="robot-count">
-          {robots.length} robot{robots.length === 1 ? '' : 's'} · {state.session?.fusion.measurements ?? 0} measurements at open
+          {robots.length} robot{robots.length === 1 ? '' : 's'} · {victims.length} on the list
         </span>
       </header>
       <div className="notices" aria-live="polite">

@@ -10,12 +10,12 @@ export type Rgba = readonly [number, number, number, number];
 export type ColourTable = Uint8ClampedArray;
 
 const NEGATIVE: Rgba[] = [
-  [40, 90, 200, 20],
-  [60, 110, 220, 95],
+  [40, 90, 200, 12],
+  [60, 110, 220, 80],
 ];
 const POSITIVE: Rgba[] = [
-  [250, 230, 90, 70],
-  [255, 190, 40, 170],
+  [255, 235, 110, 110],
+  [255, 190, 40, 190],
   [245, 100, 25, 215],
   [220, 20, 30, 240],
 ];

@@ -7,6 +7,7 @@
  */
 import type { StationMessage } from './contracts';
 import type { ConsoleStore } from './store';
+import { measure } from './timing';
 
 /** Waits before reconnecting, ms: the last one repeats. */
 export const RECONNECT_DELAYS_MS = [250, 500, 1000, 2000, 4000];
@@ -42,7 +43,8 @@ export class StationLink {
   }
 
   private connect(): void {
-    this.store.setConnection('connecting');
+    // While retrying it stays "offline": only the first attempt is "connecting".
+    if (this.attempts === 0) this.store.setConnection('connecting');
     const socket = new WebSocket(this.url);
     socket.binaryType = 'arraybuffer';
     this.socket = socket;
@@ -54,7 +56,7 @@ export class StationLink {
       // Applying a binary frame (decode, cells, pixel buffers): the e2e tests read this.
       const started = performance.now();
       const verdict = this.store.receiveFrame(event.data);
-      performance.measure('earshot:frame', { start: started, end: performance.now() });
+      measure('earshot:frame', started);
       if (verdict === 'resync') {
         this.resync();
       } else {

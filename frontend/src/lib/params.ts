@@ -19,6 +19,8 @@ export interface ParameterField {
   exclusive: { minimum: boolean; maximum: boolean };
   choices: string[];
   group: string;
+  /** A change re-fuses the map (see `GROUPS`). */
+  live: boolean;
 }
 
 interface PropertySchema {
@@ -34,26 +36,21 @@ interface PropertySchema {
   enum?: string[];
 }
 
-/** The pipeline stage each parameter belongs to, in the order the panel shows them. */
-export const GROUPS: { title: string; names: string[] }[] = [
+/**
+ * The pipeline stage each parameter belongs to, in the order the panel shows them.
+ * `live`: the station applies a change by re-fusing its stored measurements. The delay
+ * estimation's parameters are not live: a robot (or a bundle's import) computed each
+ * measurement's evidence with them, and a re-fuse cannot compute it again.
+ */
+export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
   {
     title: 'Detection',
-    names: [
-      'energy_threshold_dbfs',
-      'peak_significance_min',
-      'secondary_peak_ratio_min',
-      'max_sources',
-      'band_low_hz',
-      'band_high_hz',
-      'weighting',
-      'phat_beta',
-      'frame_s',
-      'window_s',
-      'upsampling',
-    ],
+    live: true,
+    names: ['energy_threshold_dbfs', 'peak_significance_min', 'secondary_peak_ratio_min', 'max_sources'],
   },
   {
     title: 'Sensor model',
+    live: true,
     names: [
       'sensor_model',
       'sector_width_rad',
@@ -72,9 +69,10 @@ export const GROUPS: { title: string; names: string[] }[] = [
       'soft_zero',
     ],
   },
-  { title: 'Grid', names: ['cell_m'] },
+  { title: 'Grid', live: true, names: ['cell_m'] },
   {
     title: 'Candidates',
+    live: true,
     names: [
       'touch_min',
       'require_triangulation',
@@ -85,10 +83,15 @@ export const GROUPS: { title: string; names: string[] }[] = [
       'merge_radius_m',
     ],
   },
+  {
+    title: 'Delay estimation',
+    live: false,
+    names: ['band_low_hz', 'band_high_hz', 'weighting', 'phat_beta', 'frame_s', 'window_s', 'upsampling'],
+  },
 ];
 
-function groupOf(name: string): string {
-  return GROUPS.find((g) => g.names.includes(name))?.title ?? 'Other';
+function groupOf(name: string): { title: string; live: boolean } {
+  return GROUPS.find((g) => g.names.includes(name)) ?? { title: 'Other', live: true };
 }
 
 /** Every parameter of the schema, in panel order (unknown ones last, under "Other"). */
@@ -113,7 +116,8 @@ export function parameterFields(source: { properties: Record<string, PropertySch
         maximum: p.maximum ?? p.exclusiveMaximum ?? null,
         exclusive: { minimum: p.exclusiveMinimum !== undefined, maximum: p.exclusiveMaximum !== undefined },
         choices: p.enum ?? [],
-        group: groupOf(name),
+        group: groupOf(name).title,
+        live: groupOf(name).live,
       };
     })
     .sort((a, b) => rank(a.name) - rank(b.name));

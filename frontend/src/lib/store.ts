@@ -223,6 +223,11 @@ export class ConsoleStore {
     this.set({ verdicts: [...this.state.verdicts, { victimId, kind }].slice(-50) });
   }
 
+  /** Put back the verdicts kept from before a reload. */
+  restoreVerdicts(verdicts: ConsoleState['verdicts']): void {
+    this.set({ verdicts: verdicts.slice(-50) });
+  }
+
   /** Take the newest verdict off the Undo list. */
   takeVerdict(): { victimId: number; kind: 'confirm' | 'reject' } | null {
     const last = this.state.verdicts[this.state.verdicts.length - 1];

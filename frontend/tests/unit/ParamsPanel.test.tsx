@@ -22,15 +22,11 @@ function panel(parameters: Record<string, unknown> = defaults, refusing = false)
 
 describe('ParamsPanel', () => {
   it('shows every parameter with its unit and description', () => {
-    panel();
+    const { view } = panel();
     expect(screen.getByLabelText('Energy Threshold Dbfs (dBFS)')).toHaveProperty('value', '-60');
     expect(screen.getByText(/Cross-spectrum weighting/)).toBeTruthy();
-    expect(screen.getAllByRole('group').map((g) => g.querySelector('legend')?.textContent)).toEqual([
-      'Detection',
-      'Sensor model',
-      'Grid',
-      'Candidates',
-    ]);
+    const legends = [...view.container.querySelectorAll('fieldset.param-group > legend')].map((l) => l.textContent);
+    expect(legends).toEqual(['Detection', 'Sensor model', 'Grid', 'Candidates']);
     expect(screen.getByRole('status').textContent).toBe('Map up to date');
   });
 
@@ -66,6 +62,16 @@ describe('ParamsPanel', () => {
     fireEvent.click(screen.getByRole('button', { name: 'Reset all (2)' }));
     expect(changes[1]).toEqual({ sensor_model: 'log-odds', touch_min: 2 });
     expect(screen.getByRole('button', { name: 'Reset Cell M to 0.05' })).toHaveProperty('disabled', true);
+  });
+
+  it('shows the delay estimation as fixed: disabled, and not part of Reset all', () => {
+    const { changes } = panel({ ...defaults, weighting: 'scot', touch_min: 5 });
+    expect(screen.getByText('Delay estimation: fixed when measured')).toBeTruthy();
+    expect(screen.getByLabelText(/^Weighting/)).toHaveProperty('disabled', true);
+    expect(screen.getByLabelText('Frame S (s)')).toHaveProperty('readOnly', true);
+    expect(screen.getByLabelText(/^Touch Min .poses.( ● changed)?$/)).toHaveProperty('readOnly', false);
+    fireEvent.click(screen.getByRole('button', { name: 'Reset all (1)' }));
+    expect(changes).toEqual([{ touch_min: 2 }]);
   });
 
   it('says when the station is re-fusing', () => {

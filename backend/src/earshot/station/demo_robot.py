@@ -168,10 +168,17 @@ def route() -> Iterator[Leg]:
 class DemoRobot:
     """The simulated robot: it drives, listens and feeds a station over HTTP."""
 
-    def __init__(self, base_url: str, speed: float, params: Parameters | None = None) -> None:
+    def __init__(
+        self,
+        base_url: str,
+        speed: float,
+        params: Parameters | None = None,
+        session_name: str = "demo arena",
+    ) -> None:
         self.base_url = base_url.rstrip("/")
         self.speed = speed
         self.params = params or Parameters()
+        self.session_name = session_name
         self.session_id: int | None = None
         self._stop = threading.Event()
         self._seq = 0
@@ -187,11 +194,12 @@ class DemoRobot:
     def run(self, seed: int = DEMO_SEED) -> None:
         """Create the session and its map, then drive the route; log, do not raise."""
         try:
-            self._run(seed)
+            self.drive(seed)
         except Exception:  # a demo robot that fails must not take the station down
             log.exception("the demo robot stopped")
 
-    def _run(self, seed: int) -> None:
+    def drive(self, seed: int = DEMO_SEED) -> None:
+        """Create the session and its map, then drive the route; raises what went wrong."""
         rng = np.random.default_rng(seed)
         with httpx.Client(base_url=self.base_url, timeout=30.0) as client:
             self._wait_for_station(client)
@@ -199,7 +207,7 @@ class DemoRobot:
                 client.post(
                     "/api/sessions",
                     json={
-                        "name": "demo arena",
+                        "name": self.session_name,
                         "settings": {"team": "Earshot", "country": "", "mission": "demo"},
                     },
                 )
