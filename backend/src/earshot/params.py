@@ -27,6 +27,7 @@ class Parameters(BaseModel):
 
     frame_s: float = Field(
         0.04,
+        title="FFT frame",
         ge=0.005,
         le=0.5,
         description="FFT frame length; frames overlap by half and are Hann-windowed.",
@@ -34,6 +35,7 @@ class Parameters(BaseModel):
     )
     window_s: float = Field(
         0.25,
+        title="Analysis window",
         ge=0.01,
         le=10.0,
         description="Analysis window: the frames inside it are averaged into one observation.",
@@ -41,11 +43,13 @@ class Parameters(BaseModel):
     )
     weighting: WeightingName = Field(
         "phat",
+        title="Weighting",
         description="Cross-spectrum weighting: phat, phat-beta, scot or none.",
         json_schema_extra=_unit(""),
     )
     phat_beta: float = Field(
         0.7,
+        title="PHAT-β exponent",
         ge=0.0,
         le=1.0,
         description="Exponent of the PHAT-beta weighting (1 is PHAT, 0 is none).",
@@ -53,6 +57,7 @@ class Parameters(BaseModel):
     )
     band_low_hz: float = Field(
         300.0,
+        title="Band low edge",
         ge=0.0,
         le=24000.0,
         description="Lower band edge: below it motor, fan and building rumble dominate.",
@@ -60,6 +65,7 @@ class Parameters(BaseModel):
     )
     band_high_hz: float = Field(
         5000.0,
+        title="Band high edge",
         ge=100.0,
         le=96000.0,
         description="Upper band edge: voices, knocking, whistles and beepers live below it.",
@@ -67,6 +73,7 @@ class Parameters(BaseModel):
     )
     energy_threshold_dbfs: float = Field(
         -60.0,
+        title="Energy threshold T",
         ge=-160.0,
         le=0.0,
         description="The paper's T: band energy a window needs before a source can be detected.",
@@ -74,6 +81,7 @@ class Parameters(BaseModel):
     )
     peak_significance_min: float = Field(
         4.0,
+        title="Peak significance",
         ge=0.0,
         le=100.0,
         description="Smallest peak, in noise deviations of the correlation, that is a source.",
@@ -81,6 +89,7 @@ class Parameters(BaseModel):
     )
     secondary_peak_ratio_min: float = Field(
         0.5,
+        title="Secondary peak ratio",
         ge=0.0,
         le=1.0,
         description="A further peak counts only at this share of the first (echoes are weaker).",
@@ -88,6 +97,7 @@ class Parameters(BaseModel):
     )
     max_sources: int = Field(
         3,
+        title="Sources per window",
         ge=1,
         le=8,
         description="Most peaks (sources) reported per analysis window.",
@@ -95,6 +105,7 @@ class Parameters(BaseModel):
     )
     upsampling: int = Field(
         16,
+        title="Upsampling",
         ge=1,
         le=128,
         description="Frequency-domain upsampling of the correlation before the sub-sample fit.",
@@ -102,6 +113,7 @@ class Parameters(BaseModel):
     )
     sector_width_rad: float = Field(
         math.radians(7.5),
+        title="Sector width",
         ge=0.0,
         le=math.pi / 2,
         description="Neighbouring lag sectors are merged to about this width (0: one per lag).",
@@ -109,6 +121,7 @@ class Parameters(BaseModel):
     )
     focus_half_angle_rad: float = Field(
         math.radians(75.0),
+        title="Focus half-angle",
         gt=0.0,
         le=math.pi / 2,
         description="Readings farther from the broadside are too coarse (at 75° a lag spans 8°).",
@@ -116,6 +129,7 @@ class Parameters(BaseModel):
     )
     lag_uncertainty_samples: float = Field(
         1.0,
+        title="Lag uncertainty",
         ge=0.0,
         le=10.0,
         description="Lag error of a reading in echoes: centred zones widen to its angle.",
@@ -123,11 +137,13 @@ class Parameters(BaseModel):
     )
     sensor_model: SensorModelName = Field(
         "log-odds",
+        title="Sensor model",
         description="How a reading changes the map: paper, log-odds or soft.",
         json_schema_extra=_unit(""),
     )
     cell_m: float = Field(
         0.05,
+        title="Cell size",
         ge=0.01,
         le=0.5,
         description="Grid cell size (the paper's best: 5 cm).",
@@ -135,6 +151,7 @@ class Parameters(BaseModel):
     )
     reliable_range_m: float = Field(
         5.0,
+        title="Reliable range D",
         gt=0.0,
         le=30.0,
         description="The paper's D: readings change only cells this close to the robot.",
@@ -142,6 +159,7 @@ class Parameters(BaseModel):
     )
     delta: float = Field(
         1.0,
+        title="Step Δ",
         gt=0.0,
         le=100.0,
         description="The paper's Δ: the change a reading makes to a cell (paper model).",
@@ -149,6 +167,7 @@ class Parameters(BaseModel):
     )
     value_min: float = Field(
         -8.0,
+        title="Value floor PMIN",
         ge=-1000.0,
         le=0.0,
         description="The paper's PMIN: cells never fall below it (paper model).",
@@ -156,6 +175,7 @@ class Parameters(BaseModel):
     )
     value_max: float = Field(
         8.0,
+        title="Value ceiling PMAX",
         gt=0.0,
         le=1000.0,
         description="The paper's PMAX: cells never rise above it (paper model).",
@@ -163,6 +183,7 @@ class Parameters(BaseModel):
     )
     hit_probability: float = Field(
         0.7,
+        title="Hit probability",
         gt=0.5,
         lt=1.0,
         description="P(source | the cell is in a detected zone), log-odds models (OctoMap: 0.7).",
@@ -170,6 +191,7 @@ class Parameters(BaseModel):
     )
     miss_probability: float = Field(
         0.4,
+        title="Miss probability",
         gt=0.0,
         lt=0.5,
         description="P(source | the cell is in the focus area but not in a zone) (OctoMap: 0.4).",
@@ -177,6 +199,7 @@ class Parameters(BaseModel):
     )
     probability_min: float = Field(
         0.12,
+        title="Probability clamp, low",
         gt=0.0,
         lt=0.5,
         description="Log-odds clamp, low end, as a probability (OctoMap: 0.12).",
@@ -184,6 +207,7 @@ class Parameters(BaseModel):
     )
     probability_max: float = Field(
         0.97,
+        title="Probability clamp, high",
         gt=0.5,
         lt=1.0,
         description="Log-odds clamp, high end, as a probability (OctoMap: 0.97).",
@@ -191,6 +215,7 @@ class Parameters(BaseModel):
     )
     range_weight_ref_m: float = Field(
         2.0,
+        title="Range weighting reference",
         gt=0.0,
         le=30.0,
         description="Hits weaken as ref/range beyond it: where a 7.5° sector outgrows a person.",
@@ -198,6 +223,7 @@ class Parameters(BaseModel):
     )
     soft_gain: float = Field(
         0.5,
+        title="Soft gain",
         gt=0.0,
         le=10.0,
         description="Soft model: log-odds change per noise deviation of evidence above soft_zero.",
@@ -205,6 +231,7 @@ class Parameters(BaseModel):
     )
     soft_zero: float = Field(
         2.0,
+        title="Soft zero",
         ge=0.0,
         le=20.0,
         description="Soft model: evidence (in noise deviations) below which a cell loses belief.",
@@ -212,6 +239,7 @@ class Parameters(BaseModel):
     )
     touch_min: int = Field(
         2,
+        title="Touch threshold",
         ge=1,
         le=1000,
         description="Touch-count filter: poses a candidate cell must be covered from.",
@@ -219,11 +247,13 @@ class Parameters(BaseModel):
     )
     require_triangulation: bool = Field(
         True,
+        title="Require true triangulation",
         description="A candidate cell must be a true triangulation (hit from two world sectors).",
         json_schema_extra=_unit(""),
     )
     hits_min: int = Field(
         2,
+        title="Hits threshold",
         ge=1,
         le=1000,
         description="Poses whose readings must have incremented a candidate cell.",
@@ -231,6 +261,7 @@ class Parameters(BaseModel):
     )
     triangulation_sector_gap: int = Field(
         2,
+        title="Triangulation sector gap",
         ge=1,
         le=12,
         description="World sector IDs this far apart make a true triangulation (the paper: 1).",
@@ -238,6 +269,7 @@ class Parameters(BaseModel):
     )
     candidate_confidence_min: float = Field(
         0.5,
+        title="Candidate confidence",
         ge=0.0,
         le=1.0,
         description="A cell joins a candidate region when its confidence reaches this.",
@@ -245,6 +277,7 @@ class Parameters(BaseModel):
     )
     candidate_area_min_m2: float = Field(
         0.02,
+        title="Candidate area",
         ge=0.0,
         le=100.0,
         description="Smaller regions are slivers where beams graze (two 7.5° beams at 1 m: 0.02).",
@@ -252,6 +285,7 @@ class Parameters(BaseModel):
     )
     merge_radius_m: float = Field(
         0.5,
+        title="Merge radius",
         ge=0.0,
         le=10.0,
         description="Candidates this close are one victim (confirming one merges the others).",

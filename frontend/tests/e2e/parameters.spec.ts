@@ -39,22 +39,22 @@ test('changing parameters re-fuses the map on screen', async ({ page, request },
   await screenshot(page, testInfo, 'parameters-panel');
   await keepFrame(page, 'start');
 
-  // Touch Min, typed in and sent on Enter: at its maximum no cell passes the candidate
+  // The touch threshold, typed in and sent on Enter: at its maximum no cell passes the candidate
   // filters, and the triangulation layer's candidate wash goes.
   await page.getByRole('checkbox', { name: 'True triangulation' }).check();
   await expect.poll(() => pixelsChangedSince(page, 'start')).toBeGreaterThan(0);
   await page.waitForFunction(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
   await keepFrame(page, 'touch-default');
-  const touch = panel.getByRole('textbox', { name: /^Touch Min/ });
+  const touch = panel.getByRole('textbox', { name: /^Touch threshold/ });
   await touch.fill('1000');
   await touch.press('Enter');
   await expect.poll(async () => (await params()).parameters.touch_min, { message: 'the station never got touch_min=1000' }).toBe(1000);
   await expect
-    .poll(() => pixelsChangedSince(page, 'touch-default'), { message: 'Touch Min 1000 left the candidate wash as it was' })
+    .poll(() => pixelsChangedSince(page, 'touch-default'), { message: 'Touch threshold 1000 left the candidate wash as it was' })
     .toBeGreaterThan(100);
   await expect(panel.locator('[data-param="touch_min"]')).toContainText('changed');
   // Its own Reset puts the default back, and the wash with it.
-  await panel.getByRole('button', { name: /^Reset Touch Min to / }).click();
+  await panel.getByRole('button', { name: /^Reset Touch threshold to / }).click();
   await expect.poll(async () => (await params()).parameters.touch_min).toBe(before.parameters.touch_min);
   await expect.poll(() => pixelsChangedSince(page, 'touch-default'), { message: 'the wash did not come back' }).toBeLessThan(100);
   await page.getByRole('checkbox', { name: 'True triangulation' }).uncheck();
@@ -62,7 +62,7 @@ test('changing parameters re-fuses the map on screen', async ({ page, request },
   // The sensor model: the paper's clamped counts instead of log-odds.
   const legendBefore = await legendRange(page);
   await keepFrame(page, 'log-odds');
-  const model = panel.getByRole('combobox', { name: 'Sensor Model' });
+  const model = panel.getByRole('combobox', { name: /^Sensor model/ });
   await model.selectOption('paper');
   await expect
     .poll(async () => (await params()).parameters.sensor_model, { message: 'the station never got sensor_model=paper' })

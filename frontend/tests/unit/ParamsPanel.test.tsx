@@ -23,7 +23,7 @@ function panel(parameters: Record<string, unknown> = defaults, refusing = false)
 describe('ParamsPanel', () => {
   it('shows every parameter with its unit and description', () => {
     const { view } = panel();
-    expect(screen.getByLabelText('Energy Threshold Dbfs (dBFS)')).toHaveProperty('value', '-60');
+    expect(screen.getByLabelText('Energy threshold T (dBFS)')).toHaveProperty('value', '-60');
     expect(screen.getByText(/Cross-spectrum weighting/)).toBeTruthy();
     const legends = [...view.container.querySelectorAll('fieldset.param-group > legend')].map((l) => l.textContent);
     expect(legends).toEqual(['Detection', 'Sensor model', 'Grid', 'Candidates']);
@@ -32,7 +32,7 @@ describe('ParamsPanel', () => {
 
   it('sends a typed value on Enter, and refuses an out-of-range one with the reason', () => {
     const { changes } = panel();
-    const input = screen.getByLabelText('Touch Min (poses)');
+    const input = screen.getByLabelText('Touch threshold (poses)');
     fireEvent.change(input, { target: { value: '0' } });
     fireEvent.keyDown(input, { key: 'Enter' });
     expect(screen.getByRole('alert').textContent).toBe('must be at least 1 poses');
@@ -45,7 +45,7 @@ describe('ParamsPanel', () => {
   it('coalesces a dragged slider into one change per interval', () => {
     vi.useFakeTimers();
     const { changes } = panel();
-    const slider = screen.getByLabelText('Energy Threshold Dbfs slider');
+    const slider = screen.getByLabelText('Energy threshold T slider');
     for (const value of ['-59', '-58', '-57', '-50']) fireEvent.change(slider, { target: { value } });
     expect(changes).toEqual([]);
     act(() => {
@@ -57,19 +57,19 @@ describe('ParamsPanel', () => {
   it('marks values that differ from the default and resets them', () => {
     const { changes } = panel({ ...defaults, sensor_model: 'paper', touch_min: 5 });
     expect(screen.getAllByText(/changed/).length).toBe(2);
-    fireEvent.click(screen.getByRole('button', { name: 'Reset Sensor Model to log-odds' }));
+    fireEvent.click(screen.getByRole('button', { name: 'Reset Sensor model to log-odds' }));
     expect(changes).toEqual([{ sensor_model: 'log-odds' }]);
     fireEvent.click(screen.getByRole('button', { name: 'Reset all (2)' }));
     expect(changes[1]).toEqual({ sensor_model: 'log-odds', touch_min: 2 });
-    expect(screen.getByRole('button', { name: 'Reset Cell M to 0.05' })).toHaveProperty('disabled', true);
+    expect(screen.getByRole('button', { name: 'Reset Cell size to 0.05' })).toHaveProperty('disabled', true);
   });
 
   it('shows the delay estimation as fixed: disabled, and not part of Reset all', () => {
     const { changes } = panel({ ...defaults, weighting: 'scot', touch_min: 5 });
     expect(screen.getByText('Delay estimation: fixed when measured')).toBeTruthy();
     expect(screen.getByLabelText(/^Weighting/)).toHaveProperty('disabled', true);
-    expect(screen.getByLabelText('Frame S (s)')).toHaveProperty('readOnly', true);
-    expect(screen.getByLabelText(/^Touch Min .poses.( ● changed)?$/)).toHaveProperty('readOnly', false);
+    expect(screen.getByLabelText('FFT frame (s)')).toHaveProperty('readOnly', true);
+    expect(screen.getByLabelText(/^Touch threshold .poses.( ● changed)?$/)).toHaveProperty('readOnly', false);
     fireEvent.click(screen.getByRole('button', { name: 'Reset all (1)' }));
     expect(changes).toEqual([{ touch_min: 2 }]);
   });
@@ -82,7 +82,7 @@ describe('ParamsPanel', () => {
   it('shows the station refusing a change beside the parameter', async () => {
     const onChange = vi.fn(() => Promise.reject(new Error('cell_m: these parameters make a grid too large')));
     render(<ParamsPanel parameters={defaults} refusing={false} onChange={onChange} />);
-    const input = screen.getByLabelText('Cell M (m)');
+    const input = screen.getByLabelText('Cell size (m)');
     fireEvent.change(input, { target: { value: '0.01' } });
     fireEvent.keyDown(input, { key: 'Enter' });
     expect((await screen.findByRole('alert')).textContent).toMatch(/grid too large/);
