@@ -205,6 +205,14 @@ def wait_fused(client: httpx.Client, session_id: int, timeout_s: float = 20.0) -
         time.sleep(0.05)
 
 
+def snapshot_planes(station: Station, session_id: int) -> dict[str, np.ndarray[Any, Any]]:
+    """The layers of the session's map as a console that just connected receives them."""
+    console = Console(station, session_id)
+    console.until("snapshot")
+    console.close()
+    return console.planes
+
+
 class Console:
     """A console's side of the stream: it applies snapshots and deltas to its own grid copy."""
 

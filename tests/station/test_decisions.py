@@ -19,6 +19,7 @@ from station_harness import (
     Station,
     create_session,
     feed,
+    snapshot_planes,
     upload_map,
     wait_fused,
 )
@@ -50,13 +51,6 @@ def victims(client: httpx.Client, session: int) -> list[dict[str, Any]]:
 
 def near_source(victim: dict[str, Any]) -> bool:
     return math.hypot(victim["x_m"] - SOURCE_M[0], victim["y_m"] - SOURCE_M[1]) <= 0.3
-
-
-def snapshot_planes(station: Station, session: int) -> dict[str, np.ndarray[Any, Any]]:
-    console = Console(station, session)
-    console.until("snapshot")
-    console.close()
-    return console.planes
 
 
 def test_a_confirmed_victim_survives_refuses_and_a_killed_station(

@@ -139,6 +139,7 @@ def test_a_resent_batch_is_accepted_once(
         "seq": 1,
         "stored": True,
         "duplicate": True,
+        "waiting": False,
         "measurements": 0,
         "unposed": 0,
         "released": 0,

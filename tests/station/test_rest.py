@@ -294,18 +294,30 @@ def test_observations_wait_for_their_poses(
     assert stored.status_code == 200
     waiting = client.post(f"{base}/observations", json=observation_batch(example_robot, 2, rest))
     assert waiting.status_code == 202
-    assert waiting.json()["stored"] is False
+    assert waiting.json() == {
+        "seq": 2,
+        "stored": True,
+        "duplicate": False,
+        "waiting": True,
+        "measurements": 0,
+        "unposed": 0,
+        "released": 0,
+    }
     resent = client.post(f"{base}/observations", json=observation_batch(example_robot, 2, rest))
     assert resent.status_code == 202
     assert resent.json()["duplicate"] is True
+    assert resent.json()["waiting"] is True
     (robot,) = client.get(f"/api/sessions/{session}/robots").json()["robots"]
-    assert robot["waiting_batches"] == 1
+    assert (robot["batches"], robot["missing_batches"], robot["waiting_batches"]) == (3, 0, 1)
     assert client.get(f"/api/sessions/{session}").json()["fusion"]["measurements"] == len(first)
-    released = client.post(f"{base}/poses", json={"seq": 3, "poses": late})
+    short = client.post(f"{base}/poses", json={"seq": 3, "poses": late[:1]})
+    assert short.json()["released"] == 0
+    (robot,) = client.get(f"/api/sessions/{session}/robots").json()["robots"]
+    assert (robot["batches"], robot["missing_batches"], robot["waiting_batches"]) == (4, 0, 1)
+    released = client.post(f"{base}/poses", json={"seq": 4, "poses": late[1:]})
     assert released.json()["released"] == 1
     (robot,) = client.get(f"/api/sessions/{session}/robots").json()["robots"]
-    assert robot["waiting_batches"] == 0
-    assert robot["batches"] == 4
+    assert (robot["batches"], robot["missing_batches"], robot["waiting_batches"]) == (5, 0, 0)
     assert client.get(f"/api/sessions/{session}").json()["fusion"]["measurements"] == 32
     again = client.post(f"{base}/observations", json=observation_batch(example_robot, 2, rest))
     assert again.status_code == 200

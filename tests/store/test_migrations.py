@@ -4,8 +4,10 @@ import sqlite3
 from contextlib import closing
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+from earshot.dsp.estimator import Observation
 from earshot.store import SCHEMA_VERSION, Store, StoreError
 from earshot.store.schema import APPLICATION_ID, MIGRATIONS, migrate
 
@@ -69,6 +71,35 @@ def test_a_version_1_store_gains_the_published_candidates_and_keeps_its_facts(
         assert [(d.victim_id, d.kind) for d in store.decisions(1)] == [(3, "confirm")]
         assert store.published_candidates(1) == []
         store.publish_candidates(1, {4: (1.0, 1.0)})
+    assert pragma(path, "user_version") == SCHEMA_VERSION
+
+
+def test_a_version_2_store_gains_the_waiting_batches_and_keeps_its_facts(tmp_path: Path) -> None:
+    path = tmp_path / "earshot.db"
+    at = "2026-12-14T10:00:00.000000+00:00"
+    with closing(raw_connection(path)) as connection:
+        migrate(connection, MIGRATIONS[:2])
+        connection.execute(
+            "INSERT INTO sessions (name, created_at, settings_json) VALUES ('before', ?, '{}')",
+            (at,),
+        )
+        connection.execute(
+            "INSERT INTO robots (session_id, robot, mics_m_json, registered_at) "
+            "VALUES (1, 'r1', '[[0.0, 0.1], [0.0, -0.1]]', ?)",
+            (at,),
+        )
+        connection.execute(
+            "INSERT INTO batches (session_id, robot, seq, kind, received_at) "
+            "VALUES (1, 'r1', 0, 'measurements', ?)",
+            (at,),
+        )
+    observation = Observation(0.5, 0.085, -20.0, np.zeros(57, np.float32), 0.05, ())
+    with Store.open(path) as store:
+        assert store.robot(1, "r1").batches == 1
+        assert store.waiting_batches(1) == []
+        assert store.hold_observations(1, "r1", 1, 48000.0, 343.0, [observation])
+        assert not store.hold_observations(1, "r1", 0, 48000.0, 343.0, [observation])
+        assert [batch.seq for batch in store.waiting_batches(1)] == [1]
     assert pragma(path, "user_version") == SCHEMA_VERSION
 
 

@@ -11,7 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import Peak
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters
 from earshot.poses import PoseTable
@@ -21,9 +23,13 @@ from earshot.store import (
     SessionSettings,
     Store,
     StoreError,
+    WaitingBatch,
 )
 
 MICS_M = ((0.0, 0.1), (0.0, -0.1))
+RATE_HZ = 48000.0
+C_M_S = 343.0
+LAGS = PairGeometry.from_mics(MICS_M, RATE_HZ, C_M_S).lag_count
 SETTINGS = SessionSettings(
     team="Resko", country="Germany", mission="Yellow arena, run 3", ladar_map="map.yaml"
 )
@@ -64,6 +70,36 @@ def reading(robot: str, t_s: float, seed: int, peaks: int = 2) -> Measurement:
         peak_lags_samples=tuple(rng.uniform(-28, 28, peaks).tolist()),
         peak_scores=tuple(rng.uniform(0, 1, peaks).tolist()),
     )
+
+
+def observation(t_s: float, seed: int, peaks: int = 2) -> Observation:
+    """An observation of r1's pair with random evidence and peaks, as a robot sends it."""
+    rng = np.random.default_rng(seed)
+    lags = rng.uniform(-28, 28, peaks).tolist()
+    scores = rng.uniform(0, 1, peaks).tolist()
+    return Observation(
+        t_s=t_s,
+        duration_s=0.085,
+        energy_dbfs=float(rng.uniform(-60, 0)),
+        evidence=rng.standard_normal(LAGS).astype(np.float32),
+        noise_deviation=float(rng.uniform(0.01, 0.1)),
+        peaks=tuple(
+            Peak(lag, lag / RATE_HZ, score) for lag, score in zip(lags, scores, strict=True)
+        ),
+    )
+
+
+def assert_same_waiting(got: Sequence[WaitingBatch], expected: Sequence[WaitingBatch]) -> None:
+    """Equal field by field, every observation's evidence bit for bit."""
+    assert [{**b.__dict__, "observations": None} for b in got] == [
+        {**b.__dict__, "observations": None} for b in expected
+    ]
+    for a, b in zip(got, expected, strict=True):
+        assert len(a.observations) == len(b.observations)
+        for x, y in zip(a.observations, b.observations, strict=True):
+            assert x.evidence.dtype == np.float32
+            assert x.evidence.tobytes() == y.evidence.tobytes()
+            assert {**x.__dict__, "evidence": None} == {**y.__dict__, "evidence": None}
 
 
 def assert_same(got: Sequence[Measurement], expected: Sequence[Measurement]) -> None:
@@ -158,6 +194,105 @@ def test_a_batch_number_reused_for_another_kind_is_refused(store: Store, session
     store.append_measurements(session, "r1", 0, [])
     with pytest.raises(StoreError, match="share one sequence"):
         store.append_poses(session, "r1", 0, PoseTable(*np.zeros((4, 1))))
+
+
+def test_waiting_batches_come_back_as_they_came_in_arrival_order(
+    db_path: Path, session: int
+) -> None:
+    r2_mics = ((0.05, 0.1), (0.05, -0.1))
+    assert PairGeometry.from_mics(r2_mics, RATE_HZ, C_M_S).lag_count == LAGS
+    batches = [
+        WaitingBatch("r1", 2, RATE_HZ, C_M_S, (observation(3.0, 1), observation(3.1, 2, 0))),
+        WaitingBatch("r2", 0, RATE_HZ, C_M_S, (observation(0.5, 3, 1),)),
+        WaitingBatch("r1", 1, RATE_HZ, C_M_S, (observation(2.0, 4),)),
+    ]
+    with Store.open(db_path) as store:
+        assert store.waiting_batches(session) == []
+        for batch in batches:
+            assert store.hold_observations(
+                session, batch.robot, batch.seq, RATE_HZ, C_M_S, batch.observations
+            )
+    with Store.open(db_path) as store:
+        assert_same_waiting(store.waiting_batches(session), batches)
+        robot = store.robot(session, "r1")
+        assert (robot.batches, robot.missing_batches) == (2, 1)
+        assert robot.last_seen_at is not None
+
+
+def test_a_waiting_batch_becomes_its_measurements_once(store: Store, session: int) -> None:
+    held = (observation(1.0, 1), observation(1.1, 2))
+    assert store.hold_observations(session, "r1", 0, RATE_HZ, C_M_S, held)
+    assert not store.hold_observations(session, "r1", 0, RATE_HZ, C_M_S, held)
+    assert not store.append_measurements(session, "r1", 0, [reading("r1", 1.0, 1)])
+    with pytest.raises(StoreError, match="share one sequence"):
+        store.append_poses(session, "r1", 0, PoseTable(*np.zeros((4, 1))))
+    assert len(store.waiting_batches(session)) == 1
+    measurements = [reading("r1", 1.0, 1), reading("r1", 1.1, 2)]
+    store.release_observations(session, "r1", 0, measurements)
+    assert store.waiting_batches(session) == []
+    assert_same(store.measurements(session), measurements)
+    assert store.robot(session, "r1").batches == 1
+    with pytest.raises(StoreError, match="no batch 0 waiting"):
+        store.release_observations(session, "r1", 0, measurements)
+    assert not store.hold_observations(session, "r1", 0, RATE_HZ, C_M_S, held)
+    assert len(store.measurements(session)) == 2
+
+
+def test_a_refused_release_changes_nothing_and_a_discarded_batch_keeps_its_number(
+    store: Store, session: int
+) -> None:
+    held = (observation(1.0, 1),)
+    assert store.hold_observations(session, "r1", 3, RATE_HZ, C_M_S, held)
+    with pytest.raises(StoreError, match="robot 'r2'"):
+        store.release_observations(session, "r1", 3, [reading("r2", 1.0, 1)])
+    with pytest.raises(StoreError, match="robot 'r2' has no batch 3 waiting"):
+        store.release_observations(session, "r2", 3, [reading("r2", 1.0, 1)])
+    assert len(store.waiting_batches(session)) == 1
+    assert store.measurements(session) == []
+    store.discard_observations(session, "r1", 3)
+    assert store.waiting_batches(session) == []
+    assert store.measurements(session) == []
+    assert store.robot(session, "r1").batches == 1
+    assert not store.hold_observations(session, "r1", 3, RATE_HZ, C_M_S, held)
+    with pytest.raises(StoreError, match="no batch 3 waiting"):
+        store.discard_observations(session, "r1", 3)
+
+
+def spoiled(**changes: object) -> Observation:
+    return Observation(**{**observation(1.0, 1).__dict__, **changes})  # type: ignore[arg-type]
+
+
+PAIR = (RATE_HZ, C_M_S)
+
+
+@pytest.mark.parametrize(
+    ("robot", "pair", "batch", "problem"),
+    [
+        ("r1", PAIR, (spoiled(evidence=np.zeros(LAGS)),), "float32"),
+        ("r1", PAIR, (spoiled(evidence=np.zeros(LAGS - 2, np.float32)),), "lags"),
+        ("r1", PAIR, (spoiled(evidence=np.full(LAGS, np.inf, np.float32)),), "finite"),
+        ("r1", PAIR, (observation(1.0, 1), spoiled(t_s=math.nan)), "observation 1: t_s"),
+        ("r1", PAIR, (spoiled(peaks=(Peak(1.0, 1.0, math.inf),)),), "peak score"),
+        ("r1", PAIR, (reading("r1", 1.0, 1),), "not an Observation"),
+        ("r1", PAIR, (), "at least one observation"),
+        ("r1", (0.0, C_M_S), (observation(1.0, 1),), "sample_rate_hz must be above zero"),
+        ("r1", (1e308, 1e-300), (observation(1.0, 1),), "largest lag"),
+        ("r9", PAIR, (observation(1.0, 1),), "no robot 'r9'"),
+    ],
+)
+def test_a_bad_waiting_batch_is_refused_whole(
+    store: Store,
+    session: int,
+    robot: str,
+    pair: tuple[float, float],
+    batch: object,
+    problem: str,
+) -> None:
+    with pytest.raises(StoreError, match=problem):
+        store.hold_observations(session, robot, 0, *pair, batch)  # type: ignore[arg-type]
+    assert store.waiting_batches(session) == []
+    assert store.robot(session, "r1").batches == 0
+    assert store.hold_observations(session, "r1", 0, RATE_HZ, C_M_S, (observation(1.0, 1),))
 
 
 @pytest.mark.parametrize(

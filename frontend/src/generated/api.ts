@@ -326,8 +326,9 @@ export interface paths {
          * Add Observations
          * @description A batch of observations, joined with the robot's poses into stored measurements.
          *
-         *     202 with `stored: false` when the robot's poses do not reach the batch yet: it waits
-         *     in memory, not in the store, so the robot must keep it and resend it.
+         *     202 with `waiting: true` when the robot's poses do not reach the batch yet: it is kept
+         *     in the store (`stored: true`, the robot may drop it) and becomes measurements when a
+         *     pose batch reaches its last window.
          */
         post: operations["add_observations_api_sessions__sid__robots__rid__observations_post"];
         delete?: never;
@@ -471,14 +472,17 @@ export interface components {
     schemas: {
         /**
          * BatchReceipt
-         * @description What became of a batch.
+         * @description What became of a batch: stored (as measurements, or waiting for poses), or a resend.
          *
-         *     `stored`: it is in the store (a robot may drop it from its resend buffer); false means
-         *     it waits in memory for poses and must be kept and resent until a receipt says stored.
-         *     `duplicate`: this number was received before (nothing new was stored).
+         *     An observation batch its robot's poses do not reach yet is answered 202 with `waiting`:
+         *     it is kept in the store as it came and becomes measurements when a pose batch reaches
+         *     its last window (that pose batch's receipt counts it in `released`).
          */
         BatchReceipt: {
-            /** Duplicate */
+            /**
+             * Duplicate
+             * @description This batch number was received before: nothing new was stored.
+             */
             duplicate: boolean;
             /**
              * Measurements
@@ -494,7 +498,10 @@ export interface components {
             released: number;
             /** Seq */
             seq: number;
-            /** Stored */
+            /**
+             * Stored
+             * @description The batch is in the store, safe from a station restart (a robot may drop it from its resend buffer): as measurements or, with `waiting`, as observations kept for their poses. True on every answer of this station; earlier stations kept waiting batches in memory only and answered false (keep and resend).
+             */
             stored: boolean;
             /**
              * Unposed
@@ -502,6 +509,12 @@ export interface components {
              * @default 0
              */
             unposed: number;
+            /**
+             * Waiting
+             * @description An observation batch kept in the store until its robot's poses reach its last window; its measurements are made, stored and fused then.
+             * @default false
+             */
+            waiting: boolean;
         };
         /** Body_import_session_api_sessions_import_post */
         Body_import_session_api_sessions_import_post: {
@@ -764,7 +777,7 @@ export interface components {
         RobotOut: {
             /**
              * Batches
-             * @description Batches received (a resend counts once).
+             * @description Batches received (a resend counts once), the waiting ones included.
              */
             batches: number;
             last_pose: components["schemas"]["PoseOut"] | null;
@@ -790,7 +803,7 @@ export interface components {
             robot: string;
             /**
              * Waiting Batches
-             * @description Observation batches waiting for their poses.
+             * @description Observation batches kept in the store waiting for their poses.
              */
             waiting_batches: number;
         };

@@ -268,7 +268,7 @@ export interface components {
             last_seen_at: string | null;
             /**
              * Batches
-             * @description Batches received (a resend counts once).
+             * @description Batches received (a resend counts once), the waiting ones included.
              */
             batches: number;
             /**
@@ -278,7 +278,7 @@ export interface components {
             missing_batches: number;
             /**
              * Waiting Batches
-             * @description Observation batches waiting for their poses.
+             * @description Observation batches kept in the store waiting for their poses.
              */
             waiting_batches: number;
             last_pose: components["schemas"]["PoseOut"] | null;

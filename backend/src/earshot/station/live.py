@@ -5,7 +5,10 @@ fused, then the changed cells are pushed. Everything the map shows is a function
 stored log, the session's last parameters and its LADAR map, so the same code builds it
 on a restart, after a parameter change and after the grid grows (`refuse`). The ids of
 its candidates are published to the store as they change, so that a restart gives each
-region the id the consoles knew it by.
+region the id the consoles knew it by. An observation batch that came before its robot's
+poses reached it is kept in the store until a pose batch does, and then replaced by its
+measurements; a restart takes the waiting batches back and releases those the stored
+poses reach.
 
 Threads: requests (FastAPI's worker threads) ingest under the session's lock; one worker
 thread per session re-fuses the whole log off the event loop, coalescing rapid changes
@@ -87,14 +90,18 @@ class _Target:
     ladar: OccupancyMap | None
 
 
-@dataclass
-class _Waiting:
-    """An observation batch waiting for its robot's poses to reach its last window."""
+@dataclass(frozen=True)
+class _ObservationBatch:
+    """An observation batch with its robot's pair; it waits while its poses do not reach it."""
 
     seq: int
-    observations: list[Observation]
+    observations: Sequence[Observation]
     geometry: PairGeometry
-    latest_t_s: float
+
+    @property
+    def latest_t_s(self) -> float:
+        """The time of its last window (robot clock, s)."""
+        return max(observation.t_s for observation in self.observations)
 
 
 @dataclass
@@ -175,7 +182,13 @@ class LiveSession:
             poses = store.poses(self.id, robot)
             if poses is not None:
                 self._poses[robot] = poses
-        self._waiting: dict[str, list[_Waiting]] = {}
+        self._waiting: dict[str, list[_ObservationBatch]] = {}
+        for batch in store.waiting_batches(self.id):
+            geometry = PairGeometry.from_mics(
+                self._mics[batch.robot], batch.sample_rate_hz, batch.speed_of_sound_m_s
+            )
+            waiting = _ObservationBatch(batch.seq, batch.observations, geometry)
+            self._waiting.setdefault(batch.robot, []).append(waiting)
         changes = store.parameter_changes(self.id)
         self._change: ParameterChange | None = changes[-1] if changes else None
         self._ladar: LadarMap | None = store.ladar_map(self.id)
@@ -196,6 +209,9 @@ class LiveSession:
             fusion.add(measurement)
         self._fused_generation = 0
         self._install(fusion, _Target(0, params, self._occupancy))
+        with self._lock:  # the poses a station stopped before releasing may reach some
+            for robot in list(self._waiting):
+                self._release_waiting(robot)
         self._worker = threading.Thread(target=self._work, name=f"session-{self.id}", daemon=True)
         self._worker.start()
 
@@ -309,9 +325,10 @@ class LiveSession:
     ) -> BatchReceipt:
         """Join an observation batch with the robot's poses, store it, fuse it.
 
-        A batch whose last window is later than the robot's latest pose waits in memory
-        (answered `stored: false`) until a pose batch reaches it; batches are stored in
-        the order they arrived.
+        A batch whose last window is later than the robot's latest pose (or that comes
+        behind such a batch) is stored as it came and waits (answered `waiting: true`)
+        until a pose batch reaches it; batches become measurements in the order they
+        arrived. TooBusyError when `max_waiting_batches` of the robot wait already.
         """
         with self._lock:
             self._require_robot(robot)
@@ -334,59 +351,78 @@ class LiveSession:
                     raise InvalidError(f"observation {index}: evidence beyond float32's range")
             queue = self._waiting.setdefault(robot, [])
             if any(waiting.seq == seq for waiting in queue):
-                return BatchReceipt(seq=seq, stored=False, duplicate=True)
-            latest_t_s = max(observation.t_s for observation in observations)
-            waiting = _Waiting(seq, observations, geometry, latest_t_s)
-            if queue or not self._posed(robot, latest_t_s):
-                if len(queue) >= self._settings.max_waiting_batches:
-                    raise TooBusyError(
-                        f"robot {robot!r} has {len(queue)} observation batches waiting for "
-                        "poses; send its poses first"
-                    )
-                queue.append(waiting)
-                return BatchReceipt(seq=seq, stored=False, duplicate=False)
-            return self._store_observations(robot, waiting)
+                return BatchReceipt(seq=seq, stored=True, duplicate=True, waiting=True)
+            batch = _ObservationBatch(seq, observations, geometry)
+            if not queue and self._posed(robot, batch.latest_t_s):
+                return self._store_observations(robot, batch)
+            if len(queue) >= self._settings.max_waiting_batches:
+                raise TooBusyError(
+                    f"robot {robot!r} has {len(queue)} observation batches waiting for "
+                    "poses; send its poses first"
+                )
+            try:
+                held = self._store.hold_observations(
+                    self.id, robot, seq, sample_rate_hz, speed_of_sound_m_s, observations
+                )
+            except StoreError as error:
+                raise ConflictError(str(error)) from None
+            if not held:
+                return BatchReceipt(seq=seq, stored=True, duplicate=True)
+            queue.append(batch)
+            self._broadcast([RobotMessage(robot=self._robot_out(robot)).model_dump_json()])
+            return BatchReceipt(seq=seq, stored=True, duplicate=False, waiting=True)
 
     def _posed(self, robot: str, t_s: float) -> bool:
         poses = self._poses.get(robot)
         return poses is not None and t_s <= poses.span_s[1]
 
     def _release_waiting(self, robot: str) -> int:
-        """Store and fuse the robot's waiting batches its poses now reach, in order."""
+        """Store and fuse the robot's waiting batches its poses now reach, in order.
+
+        Each becomes its measurements and leaves the store's waiting batches in one
+        transaction; one the store refuses as measurements is dropped (and logged).
+        """
         queue = self._waiting.get(robot, [])
         released = 0
         while queue and self._posed(robot, queue[0].latest_t_s):
             waiting = queue.pop(0)
+            joined = join_poses(robot, waiting.observations, self._poses[robot], waiting.geometry)
             try:
-                self._store_observations(robot, waiting)
-            except (ConflictError, InvalidError) as error:
+                self._store.release_observations(self.id, robot, waiting.seq, joined.measurements)
+            except StoreError as error:
                 log.warning(
                     "session %d robot %s batch %d dropped: %s", self.id, robot, waiting.seq, error
                 )
+                self._store.discard_observations(self.id, robot, waiting.seq)
+            else:
+                self._fuse_batch(robot, joined.measurements)
             released += 1
         return released
 
-    def _store_observations(self, robot: str, waiting: _Waiting) -> BatchReceipt:
-        joined = join_poses(robot, waiting.observations, self._poses[robot], waiting.geometry)
+    def _store_observations(self, robot: str, batch: _ObservationBatch) -> BatchReceipt:
+        """Join a batch its robot's poses reach, store its measurements, fuse them."""
+        joined = join_poses(robot, batch.observations, self._poses[robot], batch.geometry)
         try:
-            stored = self._store.append_measurements(
-                self.id, robot, waiting.seq, joined.measurements
-            )
+            stored = self._store.append_measurements(self.id, robot, batch.seq, joined.measurements)
         except StoreError as error:
             raise ConflictError(str(error)) from None
         if not stored:
-            return BatchReceipt(seq=waiting.seq, stored=True, duplicate=True)
-        self._fuse_new(joined.measurements)
-        rays = _rays(robot, joined.measurements)
-        robot_message = RobotMessage(robot=self._robot_out(robot)).model_dump_json()
-        self._broadcast([robot_message] + ([] if rays is None else [rays.model_dump_json()]))
+            return BatchReceipt(seq=batch.seq, stored=True, duplicate=True)
+        self._fuse_batch(robot, joined.measurements)
         return BatchReceipt(
-            seq=waiting.seq,
+            seq=batch.seq,
             stored=True,
             duplicate=False,
             measurements=len(joined.measurements),
             unposed=joined.unposed,
         )
+
+    def _fuse_batch(self, robot: str, measurements: list[Measurement]) -> None:
+        """Fuse a robot's stored batch and push its status and its latest rays."""
+        self._fuse_new(measurements)
+        rays = _rays(robot, measurements)
+        robot_message = RobotMessage(robot=self._robot_out(robot)).model_dump_json()
+        self._broadcast([robot_message] + ([] if rays is None else [rays.model_dump_json()]))
 
     def _require_robot(self, robot: str) -> None:
         if robot not in self._mics:

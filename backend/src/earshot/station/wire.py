@@ -112,9 +112,13 @@ class RobotOut(_Body):
     robot: str
     mics_m: tuple[tuple[float, float], tuple[float, float]]
     last_seen_at: datetime.datetime | None
-    batches: int = Field(description="Batches received (a resend counts once).")
+    batches: int = Field(
+        description="Batches received (a resend counts once), the waiting ones included."
+    )
     missing_batches: int = Field(description="Numbers below the highest received never seen.")
-    waiting_batches: int = Field(description="Observation batches waiting for their poses.")
+    waiting_batches: int = Field(
+        description="Observation batches kept in the store waiting for their poses."
+    )
     last_pose: PoseOut | None
 
 
@@ -173,16 +177,28 @@ class ObservationBatch(_Body):
 
 
 class BatchReceipt(_Body):
-    """What became of a batch.
+    """What became of a batch: stored (as measurements, or waiting for poses), or a resend.
 
-    `stored`: it is in the store (a robot may drop it from its resend buffer); false means
-    it waits in memory for poses and must be kept and resent until a receipt says stored.
-    `duplicate`: this number was received before (nothing new was stored).
+    An observation batch its robot's poses do not reach yet is answered 202 with `waiting`:
+    it is kept in the store as it came and becomes measurements when a pose batch reaches
+    its last window (that pose batch's receipt counts it in `released`).
     """
 
     seq: int
-    stored: bool
-    duplicate: bool
+    stored: bool = Field(
+        description="The batch is in the store, safe from a station restart (a robot may "
+        "drop it from its resend buffer): as measurements or, with `waiting`, as "
+        "observations kept for their poses. True on every answer of this station; earlier "
+        "stations kept waiting batches in memory only and answered false (keep and resend)."
+    )
+    duplicate: bool = Field(
+        description="This batch number was received before: nothing new was stored."
+    )
+    waiting: bool = Field(
+        False,
+        description="An observation batch kept in the store until its robot's poses reach "
+        "its last window; its measurements are made, stored and fused then.",
+    )
     measurements: int = Field(0, description="Measurements stored from this batch.")
     unposed: int = Field(0, description="Observations dropped: before the robot's first pose.")
     released: int = Field(0, description="Waiting observation batches this pose batch released.")

@@ -3,8 +3,9 @@
 Sessions, robots, poses, measurements with their evidence, parameter changes, operator
 decisions, LADAR maps and the archived audio index, in one SQLite file with a versioned
 schema. Everything here is a fact, written once and committed before the call returns;
-the one exception is the candidate ids the station published (its memory of them,
-rewritten as they move).
+the exceptions are the candidate ids the station published (its memory of them,
+rewritten as they move) and the observation batches waiting for their robot's poses
+(kept as they came, then replaced by their measurements in one transaction).
 """
 
 from earshot.store.records import (
@@ -18,6 +19,7 @@ from earshot.store.records import (
     SessionRecord,
     SessionSettings,
     StoreError,
+    WaitingBatch,
 )
 from earshot.store.schema import SCHEMA_VERSION
 from earshot.store.store import Store
@@ -35,4 +37,5 @@ __all__ = [
     "SessionSettings",
     "Store",
     "StoreError",
+    "WaitingBatch",
 ]

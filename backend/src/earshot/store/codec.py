@@ -1,8 +1,8 @@
-"""How a measurement becomes a database row and back, exactly.
+"""How a measurement, or an observation waiting for its pose, becomes a database row and back.
 
 The evidence is stored as float32 little-endian bytes (4 bytes a lag), the peaks as
 float64 little-endian bytes, so a measurement read back equals the one written, bit for
-bit, on any machine.
+bit, on any machine; so does an observation waiting for its pose.
 """
 
 from __future__ import annotations
@@ -13,7 +13,9 @@ from typing import Any
 
 import numpy as np
 
+from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import Peak
 from earshot.dsp.spectra import RealArray
 from earshot.fusion.measurement import Measurement
 
@@ -32,6 +34,18 @@ MEASUREMENT_COLUMNS = (
     "peak_scores",
 )
 """The columns `measurement_row` fills, in its order (robot and batch are the caller's)."""
+
+OBSERVATION_COLUMNS = (
+    "t_s",
+    "duration_s",
+    "energy_dbfs",
+    "evidence",
+    "noise_deviation",
+    "peak_lags_samples",
+    "peak_lags_s",
+    "peak_scores",
+)
+"""The columns `observation_row` fills, in its order (its batch is the caller's)."""
 
 _EVIDENCE_DTYPE = np.dtype("<f4")
 
@@ -81,6 +95,37 @@ def measurement_of_row(row: tuple[Any, ...]) -> Measurement:
         noise,
         floats_of_bytes(lags),
         floats_of_bytes(scores),
+    )
+
+
+def observation_row(observation: Observation) -> tuple[float | bytes, ...]:
+    """The values of OBSERVATION_COLUMNS for one observation."""
+    peaks = observation.peaks
+    return (
+        observation.t_s,
+        observation.duration_s,
+        observation.energy_dbfs,
+        evidence_bytes(observation.evidence),
+        observation.noise_deviation,
+        floats_bytes(tuple(peak.lag_samples for peak in peaks)),
+        floats_bytes(tuple(peak.lag_s for peak in peaks)),
+        floats_bytes(tuple(peak.score for peak in peaks)),
+    )
+
+
+def observation_of_row(row: tuple[Any, ...]) -> Observation:
+    """The observation whose OBSERVATION_COLUMNS values, in order, are `row`."""
+    t_s, duration_s, energy_dbfs, evidence, noise, lags, lags_s, scores = row
+    peaks = zip(
+        floats_of_bytes(lags), floats_of_bytes(lags_s), floats_of_bytes(scores), strict=True
+    )
+    return Observation(
+        t_s,
+        duration_s,
+        energy_dbfs,
+        evidence_of_bytes(evidence),
+        noise,
+        tuple(Peak(lag_samples, lag_s, score) for lag_samples, lag_s, score in peaks),
     )
 
 

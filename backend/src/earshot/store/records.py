@@ -8,6 +8,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
+from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import MicPositions
 from earshot.params import Parameters
 
@@ -58,6 +59,21 @@ class RobotRecord:
     last_seen_at: datetime.datetime | None
     batches: int
     missing_batches: int
+
+
+@dataclass(frozen=True)
+class WaitingBatch:
+    """A robot's observation batch kept until its poses reach its last window.
+
+    Its number `seq` is received (it counts in the robot's batches); its observations
+    become measurements, and leave the waiting batches, when a pose batch reaches them.
+    """
+
+    robot: str
+    seq: int
+    sample_rate_hz: float
+    speed_of_sound_m_s: float
+    observations: tuple[Observation, ...]
 
 
 @dataclass(frozen=True)

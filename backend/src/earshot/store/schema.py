@@ -5,9 +5,12 @@ Each migration runs in one transaction together with the version bump, so a data
 always at exactly one version, also after a crash mid-migration. A database written by a
 newer Earshot (a higher version than this code knows) is refused, never downgraded.
 
-Fact tables are append-only: triggers refuse UPDATE and DELETE on them. The one table that
-is not a fact, `candidate_ids`, is the station's memory of the candidate ids it published
-(so that a restart gives each region its id back); it is rewritten as the map changes.
+Fact tables are append-only: triggers refuse UPDATE and DELETE on them. Two kinds of rows
+are not facts themselves: `candidate_ids`, the station's memory of the candidate ids it
+published (so that a restart gives each region its id back), rewritten as the map changes;
+and `waiting_batches` with their `waiting_observations`, observation batches received
+before their robot's poses reached them (their number is claimed in `batches`), deleted in
+the transaction that stores them as measurements.
 """
 
 from __future__ import annotations
@@ -151,7 +154,33 @@ _VERSION_2: Migration = (
     ) STRICT""",
 )
 
-MIGRATIONS: tuple[Migration, ...] = (_VERSION_1, _VERSION_2)
+_VERSION_3: Migration = (
+    """CREATE TABLE waiting_batches (
+        id INTEGER PRIMARY KEY,
+        session_id INTEGER NOT NULL,
+        robot TEXT NOT NULL,
+        batch_seq INTEGER NOT NULL,
+        sample_rate_hz REAL NOT NULL CHECK (sample_rate_hz > 0),
+        speed_of_sound_m_s REAL NOT NULL CHECK (speed_of_sound_m_s > 0),
+        UNIQUE (session_id, robot, batch_seq),
+        FOREIGN KEY (session_id, robot, batch_seq) REFERENCES batches (session_id, robot, seq)
+    ) STRICT""",
+    """CREATE TABLE waiting_observations (
+        id INTEGER PRIMARY KEY,
+        waiting_id INTEGER NOT NULL REFERENCES waiting_batches (id),
+        t_s REAL NOT NULL,
+        duration_s REAL NOT NULL,
+        energy_dbfs REAL NOT NULL,
+        evidence BLOB NOT NULL,
+        noise_deviation REAL NOT NULL,
+        peak_lags_samples BLOB NOT NULL,
+        peak_lags_s BLOB NOT NULL,
+        peak_scores BLOB NOT NULL
+    ) STRICT""",
+    "CREATE INDEX waiting_observations_by_batch ON waiting_observations (waiting_id)",
+)
+
+MIGRATIONS: tuple[Migration, ...] = (_VERSION_1, _VERSION_2, _VERSION_3)
 """Every migration in order: migration i takes a database from version i to version i + 1.
 
 Append new migrations; never edit one that has shipped.

@@ -1,5 +1,9 @@
 """The station's store: sessions, robots and their batches of poses and measurements.
 
+An observation batch that arrived before its robot's poses reached it is kept as it came
+(`hold_observations`) until it becomes measurements (`release_observations`): its number
+is received when it arrives, so a resend is a duplicate and gaps are counted once.
+
 `Store` is the one class the rest of Earshot uses; the operator's facts (parameters,
 decisions, the LADAR map, the audio index) come from `MissionRecords`, the candidate ids
 the station published from `PublishedCandidates`, the connection and its transactions
@@ -14,15 +18,29 @@ from typing import Any, Literal
 
 import numpy as np
 
-from earshot.dsp.geometry import MicPositions
+from earshot.dsp.estimator import Observation
+from earshot.dsp.geometry import MicPositions, PairGeometry
 from earshot.fusion.measurement import Measurement
 from earshot.poses import PoseTable
 from earshot.store import validate
-from earshot.store.codec import MEASUREMENT_COLUMNS, measurement_of_row, measurement_row
+from earshot.store.codec import (
+    MEASUREMENT_COLUMNS,
+    OBSERVATION_COLUMNS,
+    measurement_of_row,
+    measurement_row,
+    observation_of_row,
+    observation_row,
+)
 from earshot.store.database import mics_of_json, now_text, row_id, time_of_text
 from earshot.store.mission import MissionRecords
 from earshot.store.published import PublishedCandidates
-from earshot.store.records import RobotRecord, SessionRecord, SessionSettings, StoreError
+from earshot.store.records import (
+    RobotRecord,
+    SessionRecord,
+    SessionSettings,
+    StoreError,
+    WaitingBatch,
+)
 
 BatchKind = Literal["poses", "measurements"]
 
@@ -38,6 +56,19 @@ _SELECT_MEASUREMENTS = (
     + ", ".join(MEASUREMENT_COLUMNS)
     + " FROM measurements WHERE session_id = ? ORDER BY id"
 )
+_INSERT_WAITING_OBSERVATION = (
+    "INSERT INTO waiting_observations (waiting_id, "
+    + ", ".join(OBSERVATION_COLUMNS)
+    + ") VALUES (?"
+    + ", ?" * len(OBSERVATION_COLUMNS)
+    + ")"
+)
+_SELECT_WAITING_OBSERVATIONS = (
+    "SELECT o.waiting_id, "
+    + ", ".join(f"o.{column}" for column in OBSERVATION_COLUMNS)
+    + " FROM waiting_observations AS o JOIN waiting_batches AS w ON w.id = o.waiting_id"
+    + " WHERE w.session_id = ? ORDER BY o.id"
+)
 _SELECT_ROBOTS = """
     SELECT r.robot, r.mics_m_json, max(b.received_at), count(b.seq), coalesce(max(b.seq), -1)
     FROM robots AS r LEFT JOIN batches AS b USING (session_id, robot)
@@ -51,7 +82,7 @@ class Store(MissionRecords, PublishedCandidates):
 
     Sessions, robots, batches, poses, measurements, parameter changes, operator decisions,
     LADAR maps and the archived audio index; beside them the candidate ids the station
-    published. Every write is one transaction.
+    published and the observation batches waiting for poses. Every write is one transaction.
     """
 
     # Sessions and robots
@@ -190,6 +221,97 @@ class Store(MissionRecords, PublishedCandidates):
                 measurement_of_row(row)
                 for row in self._db.execute(_SELECT_MEASUREMENTS, (session_id,))
             ]
+
+    def hold_observations(
+        self,
+        session_id: int,
+        robot: str,
+        batch_seq: int,
+        sample_rate_hz: float,
+        speed_of_sound_m_s: float,
+        observations: Sequence[Observation],
+    ) -> bool:
+        """Keep a batch of `robot`'s observations that waits for poses, in one transaction.
+
+        The batch's number is received from now on (it counts in the robot's batches);
+        `release_observations` turns it into measurements. Returns False, storing nothing,
+        when batch `batch_seq` was received before (a resend).
+        """
+        validate.integer("batch_seq", batch_seq, 0)
+        rate_hz = validate.positive("sample_rate_hz", sample_rate_hz)
+        c_m_s = validate.positive("speed_of_sound_m_s", speed_of_sound_m_s)
+        with self._writing() as db:
+            mics = self._require_robot(session_id, robot)
+            validate.observations(observations, PairGeometry.from_mics(mics, rate_hz, c_m_s))
+            if not self._claim_batch(session_id, robot, batch_seq, "measurements"):
+                return False
+            cursor = db.execute(
+                "INSERT INTO waiting_batches (session_id, robot, batch_seq, sample_rate_hz, "
+                "speed_of_sound_m_s) VALUES (?, ?, ?, ?, ?)",
+                (session_id, robot, batch_seq, rate_hz, c_m_s),
+            )
+            waiting_id = row_id(cursor)
+            db.executemany(
+                _INSERT_WAITING_OBSERVATION,
+                [(waiting_id, *observation_row(observation)) for observation in observations],
+            )
+        return True
+
+    def release_observations(
+        self, session_id: int, robot: str, batch_seq: int, measurements: Sequence[Measurement]
+    ) -> None:
+        """Store the measurements a waiting batch became and forget the batch, in one transaction.
+
+        StoreError, changing nothing, when `batch_seq` is none of `robot`'s waiting batches
+        or a measurement is bad.
+        """
+        validate.integer("batch_seq", batch_seq, 0)
+        validate.measurements(robot, measurements)
+        rows = [(session_id, robot, batch_seq, *measurement_row(m)) for m in measurements]
+        with self._writing() as db:
+            waiting_id = self._waiting_id(session_id, robot, batch_seq)
+            db.executemany(_INSERT_MEASUREMENT, rows)
+            self._forget_waiting(waiting_id)
+
+    def discard_observations(self, session_id: int, robot: str, batch_seq: int) -> None:
+        """Forget a waiting batch that cannot become measurements; its number stays received."""
+        validate.integer("batch_seq", batch_seq, 0)
+        with self._writing():
+            self._forget_waiting(self._waiting_id(session_id, robot, batch_seq))
+
+    def waiting_batches(self, session_id: int) -> list[WaitingBatch]:
+        """Every observation batch of a session waiting for poses, in the order they came."""
+        with self._lock:
+            self._require_session(session_id)
+            batches = self._db.execute(
+                "SELECT id, robot, batch_seq, sample_rate_hz, speed_of_sound_m_s "
+                "FROM waiting_batches WHERE session_id = ? ORDER BY id",
+                (session_id,),
+            ).fetchall()
+            rows = self._db.execute(_SELECT_WAITING_OBSERVATIONS, (session_id,)).fetchall()
+        observations: dict[int, list[Observation]] = {}
+        for waiting_id, *columns in rows:
+            observations.setdefault(waiting_id, []).append(observation_of_row(tuple(columns)))
+        return [
+            WaitingBatch(robot, seq, rate_hz, c_m_s, tuple(observations[waiting_id]))
+            for waiting_id, robot, seq, rate_hz, c_m_s in batches
+        ]
+
+    def _waiting_id(self, session_id: int, robot: str, batch_seq: int) -> int:
+        """The row of `robot`'s waiting batch `batch_seq`; StoreError if it waits no more."""
+        self._require_robot(session_id, robot)
+        row = self._db.execute(
+            "SELECT id FROM waiting_batches WHERE session_id = ? AND robot = ? AND batch_seq = ?",
+            (session_id, robot, batch_seq),
+        ).fetchone()
+        if row is None:
+            raise StoreError(f"robot {robot!r} has no batch {batch_seq} waiting for poses")
+        waiting_id: int = row[0]
+        return waiting_id
+
+    def _forget_waiting(self, waiting_id: int) -> None:
+        self._db.execute("DELETE FROM waiting_observations WHERE waiting_id = ?", (waiting_id,))
+        self._db.execute("DELETE FROM waiting_batches WHERE id = ?", (waiting_id,))
 
     def _robot_records(self, session_id: int, robot: str | None) -> list[RobotRecord]:
         """The robots of a session with their batch counts: all of them, or just `robot`."""

@@ -10,7 +10,8 @@ from typing import Any, get_args
 
 import numpy as np
 
-from earshot.dsp.geometry import MicPositions
+from earshot.dsp.estimator import Observation
+from earshot.dsp.geometry import MicPositions, PairGeometry
 from earshot.fusion.measurement import Measurement
 from earshot.store.records import DecisionKind, StoreError
 
@@ -91,12 +92,37 @@ def measurement(name: str, item: Measurement) -> None:
         positive(f"{name}: {field}", value)
     if len(item.peak_lags_samples) != len(item.peak_scores):
         raise StoreError(f"{name}: peak_lags_samples and peak_scores differ in length")
-    _evidence(name, item)
+    _evidence(name, item.evidence, item.pair.lag_count)
 
 
-def _evidence(name: str, item: Measurement) -> None:
-    evidence = item.evidence
-    lags = item.pair.lag_count
+def observations(batch: Sequence[Observation], pair: PairGeometry) -> None:
+    """A batch of at least one Observation, each complete for `pair` (see `observation`)."""
+    if not batch:
+        raise StoreError("an observation batch must hold at least one observation")
+    if not math.isfinite(pair.max_lag_samples):
+        raise StoreError(f"the pair's largest lag ({pair.max_lag_samples} samples) is not finite")
+    for index, item in enumerate(batch):
+        if not isinstance(item, Observation):
+            raise StoreError(f"observation {index} is a {type(item).__name__}, not an Observation")
+        observation(f"observation {index}", item, pair)
+
+
+def observation(name: str, item: Observation, pair: PairGeometry) -> None:
+    """Finite numbers and float32 evidence over the pair's lags."""
+    for field, value in (
+        ("t_s", item.t_s),
+        ("duration_s", item.duration_s),
+        ("energy_dbfs", item.energy_dbfs),
+        ("noise_deviation", item.noise_deviation),
+        *(("peak lag_samples", peak.lag_samples) for peak in item.peaks),
+        *(("peak lag_s", peak.lag_s) for peak in item.peaks),
+        *(("peak score", peak.score) for peak in item.peaks),
+    ):
+        finite(f"{name}: {field}", value)
+    _evidence(name, item.evidence, pair.lag_count)
+
+
+def _evidence(name: str, evidence: object, lags: int) -> None:
     if not isinstance(evidence, np.ndarray) or evidence.dtype != np.float32:
         raise StoreError(f"{name}: evidence must be a float32 array")
     if evidence.shape != (lags,):

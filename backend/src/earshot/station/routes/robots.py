@@ -58,8 +58,9 @@ def add_observations(
 ) -> BatchReceipt:
     """A batch of observations, joined with the robot's poses into stored measurements.
 
-    202 with `stored: false` when the robot's poses do not reach the batch yet: it waits
-    in memory, not in the store, so the robot must keep it and resend it.
+    202 with `waiting: true` when the robot's poses do not reach the batch yet: it is kept
+    in the store (`stored: true`, the robot may drop it) and becomes measurements when a
+    pose batch reaches its last window.
     """
     _check_size(len(body.observations), station.settings.max_batch_items)
     rate_hz = body.sample_rate_hz
@@ -75,7 +76,7 @@ def add_observations(
         for o in body.observations
     ]
     receipt = live.add_observations(rid, body.seq, rate_hz, body.speed_of_sound_m_s, observations)
-    if not receipt.stored:
+    if receipt.waiting:
         response.status_code = 202
     return receipt
 
