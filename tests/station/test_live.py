@@ -80,10 +80,26 @@ def test_hello_then_snapshot_then_deltas(mission: dict[str, Any]) -> None:
     }
     assert hello["map"]["image_url"].endswith("/map/image")
     assert hello["parameters"] == Parameters().model_dump(mode="json")
+    assert hello["trails"] == {}
     assert console.snapshots == 1
     assert console.deltas >= 4
     assert console.gaps == 0
     assert {"robot", "rays", "victims"} <= set(kinds)
+
+
+def test_a_console_opened_later_gets_the_robots_trail(
+    station: Station, mission: dict[str, Any], example_robot: RecordedRobot
+) -> None:
+    console = Console(station, mission["id"])
+    hello = console.until("hello")
+    console.close()
+    (points,) = hello["trails"].values()
+    poses = example_robot.poses
+    assert points[-1]["t_s"] == poses[-1]["t_s"]
+    assert points[0]["t_s"] == poses[0]["t_s"]
+    assert len(points) >= 4
+    for point in points:
+        assert {"t_s", "x_m", "y_m", "yaw_rad"} == set(point)
 
 
 def test_the_consoles_map_is_the_replays_map(mission: dict[str, Any], example_bundle: Path) -> None:

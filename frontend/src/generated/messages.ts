@@ -130,6 +130,13 @@ export interface components {
             map: components["schemas"]["LadarMapOut"] | null;
             /** Robots */
             robots: components["schemas"]["RobotOut"][];
+            /**
+             * Trails
+             * @description Each robot's path so far, oldest first, thinned to steps of at least 5 cm and at most 2000 poses (station/trails.py); its last pose is the latest.
+             */
+            trails: {
+                [key: string]: components["schemas"]["PoseOut"][];
+            };
         };
         /**
          * LadarMapOut

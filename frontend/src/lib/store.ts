@@ -131,7 +131,7 @@ export class ConsoleStore {
           map: message.map,
           robots: Object.fromEntries(message.robots.map((r) => [r.robot, r])),
           trails: Object.fromEntries(
-            message.robots.map((r) => [r.robot, r.last_pose ? [pointOf(r.last_pose)] : []]),
+            Object.entries(message.trails).map(([robot, poses]) => [robot, poses.map(pointOf)]),
           ),
         });
         return;

@@ -48,7 +48,7 @@ test('the demo session opens from the sessions page and its map shows the heatma
 
   // The heat layer is what colours them: off, they go; on again, they come back.
   await keepFrame(page, 'heat-on');
-  const heatToggle = page.getByRole('checkbox', { name: 'Sound heatmap' });
+  const heatToggle = page.getByRole('group', { name: 'Layers' }).getByRole('checkbox', { name: 'Sound heatmap' });
   await heatToggle.uncheck();
   await expect
     .poll(() => pixelsChangedSince(page, 'heat-on'), { message: 'turning the heat layer off changed no pixel' })

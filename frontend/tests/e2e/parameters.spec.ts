@@ -41,7 +41,7 @@ test('changing parameters re-fuses the map on screen', async ({ page, request },
 
   // The touch threshold, typed in and sent on Enter: at its maximum no cell passes the candidate
   // filters, and the triangulation layer's candidate wash goes.
-  await page.getByRole('checkbox', { name: 'True triangulation' }).check();
+  await page.getByRole('group', { name: 'Layers' }).getByRole('checkbox', { name: 'True triangulation' }).check();
   await expect.poll(() => pixelsChangedSince(page, 'start')).toBeGreaterThan(0);
   await page.waitForFunction(() => new Promise((resolve) => requestAnimationFrame(() => requestAnimationFrame(resolve))));
   await keepFrame(page, 'touch-default');
@@ -57,7 +57,7 @@ test('changing parameters re-fuses the map on screen', async ({ page, request },
   await panel.getByRole('button', { name: /^Reset Touch threshold to / }).click();
   await expect.poll(async () => (await params()).parameters.touch_min).toBe(before.parameters.touch_min);
   await expect.poll(() => pixelsChangedSince(page, 'touch-default'), { message: 'the wash did not come back' }).toBeLessThan(100);
-  await page.getByRole('checkbox', { name: 'True triangulation' }).uncheck();
+  await page.getByRole('group', { name: 'Layers' }).getByRole('checkbox', { name: 'True triangulation' }).uncheck();
 
   // The sensor model: the paper's clamped counts instead of log-odds.
   const legendBefore = await legendRange(page);

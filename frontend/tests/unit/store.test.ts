@@ -67,8 +67,19 @@ describe('ConsoleStore', () => {
     expect(store.getState()).toMatchObject({ refusing: false, fusedParameters: { touch_min: 5 } });
   });
 
-  it('grows a robot trail only when its pose moves on', () => {
+  it('starts each trail from the hello, then grows it only when the pose moves on', () => {
     const store = new ConsoleStore();
+    store.receive({
+      type: 'hello',
+      protocol: 1,
+      session: { id: 1 } as never,
+      parameters: {},
+      grid,
+      value_bounds: [-2, 3],
+      map: null,
+      robots: [],
+      trails: { r1: [{ t_s: 0, x_m: 0, y_m: 0, yaw_rad: 0 }] },
+    });
     const robot = (t_s: number) => ({
       type: 'robot' as const,
       robot: {
@@ -87,7 +98,7 @@ describe('ConsoleStore', () => {
     store.receive(robot(1));
     store.receive(robot(1));
     store.receive(robot(2));
-    expect(store.getState().trails.r1?.map((p) => p.x_m)).toEqual([1, 2]);
+    expect(store.getState().trails.r1?.map((p) => p.x_m)).toEqual([0, 1, 2]);
   });
 
   it('keeps its verdicts for undo, newest first out', () => {

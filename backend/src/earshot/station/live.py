@@ -45,6 +45,7 @@ from earshot.station.consoles import Console, Message
 from earshot.station.errors import ConflictError, InvalidError, NotFoundError, TooBusyError
 from earshot.station.ladar import occupancy_of
 from earshot.station.settings import StationSettings
+from earshot.station.trails import trail
 from earshot.station.victim_book import HearingCache, Placed, VictimBook, fold, victim_of
 from earshot.station.view import MapView
 from earshot.station.wire import (
@@ -713,6 +714,7 @@ class LiveSession:
                 ),
                 map=self.map_out(),
                 robots=self.robots(),
+                trails={robot: trail(poses) for robot, poses in self._poses.items()},
             )
             console.reset([hello.model_dump_json(), *self._snapshot_messages()])
             self._consoles.add(console)

@@ -279,6 +279,11 @@ class HelloMessage(_Body):
     value_bounds: tuple[float, float] = Field(description="The sensor model's clamp of value.")
     map: LadarMapOut | None
     robots: list[RobotOut]
+    trails: dict[str, list[PoseOut]] = Field(
+        default_factory=dict,
+        description="Each robot's path so far, oldest first, thinned to steps of at least "
+        "5 cm and at most 2000 poses (station/trails.py); its last pose is the latest.",
+    )
 
 
 class SnapshotMessage(_Body):
