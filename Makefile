@@ -19,7 +19,7 @@ CONSOLE_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.c
 help:
 	@echo "make demo    run the demo mission (sets itself up)"
 	@echo "make test    lint, types, contracts and all tests (sets itself up)"
-	@echo "make bench   benchmarks: delay estimation against SNR and its throughput, fusion speed"
+	@echo "make bench   benchmarks: delay estimation, fusion, store, station latency, console drawing"
 	@echo "make bench-accuracy  localisation accuracy over the scenario suite, per sensor model"
 	@echo "make schema  regenerate shared-schema/ from the backend's models"
 	@echo "make console build the operator console (Node.js): the station serves it at /"
@@ -73,7 +73,7 @@ e2e: setup console chromium
 
 test: lint typecheck unit console-check e2e
 
-bench: setup
+bench: setup console chromium
 	@command -v espeak-ng >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq espeak-ng >/dev/null; } || \
 		echo "espeak-ng unavailable: the speech curve falls back to the synthetic voice"
@@ -81,6 +81,7 @@ bench: setup
 	cd backend && $(UV) run --frozen python ../bench/bench_fusion.py
 	cd backend && $(UV) run --frozen python ../bench/bench_store.py
 	cd backend && $(UV) run --frozen python ../bench/bench_station.py
+	cd frontend && npx playwright test tests/e2e/perf.spec.ts --reporter=line
 
 bench-accuracy: setup
 	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py
