@@ -13,6 +13,12 @@ interface Props {
   canUndo: boolean;
 }
 
+/** The two verdicts, each with its button's word and the status it gives. */
+const VERDICTS = [
+  { verdict: 'confirm', label: 'Confirm', status: 'confirmed' },
+  { verdict: 'reject', label: 'Reject', status: 'rejected' },
+] as const;
+
 export function formatTime(t_s: number | null): string {
   if (t_s === null) return '—';
   const minutes = Math.floor(t_s / 60);
@@ -62,22 +68,17 @@ export function VictimList({ victims, selected, onSelect, onJudge, onOpenSheet, 
                 </span>
               </button>
               <span className="victim-actions">
-                <button
-                  type="button"
-                  aria-label={`Confirm victim ${victim.id}`}
-                  onClick={() => onJudge(victim.id, 'confirm')}
-                  disabled={victim.provisional || victim.status === 'confirmed'}
-                >
-                  Confirm
-                </button>
-                <button
-                  type="button"
-                  aria-label={`Reject victim ${victim.id}`}
-                  onClick={() => onJudge(victim.id, 'reject')}
-                  disabled={victim.provisional || victim.status === 'rejected'}
-                >
-                  Reject
-                </button>
+                {VERDICTS.map(({ verdict, label, status }) => (
+                  <button
+                    key={verdict}
+                    type="button"
+                    aria-label={`${label} victim ${victim.id}`}
+                    onClick={() => onJudge(victim.id, verdict)}
+                    disabled={victim.provisional || victim.status === status}
+                  >
+                    {label}
+                  </button>
+                ))}
                 <button
                   type="button"
                   aria-label={`Victim sheet of victim ${victim.id}`}

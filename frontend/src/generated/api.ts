@@ -1170,7 +1170,7 @@ export interface operations {
                 };
                 content?: never;
             };
-            /** @description The upload, or what it unpacks to, is over the limit. */
+            /** @description The upload is over the station's limit (`earshot serve --max-upload-mib`, 512 MiB by default), or what it unpacks to over twice that. */
             413: {
                 headers: {
                     [name: string]: unknown;
