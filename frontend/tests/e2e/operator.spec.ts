@@ -138,3 +138,19 @@ test('the sessions page creates a session and imports a session bundle', async (
   expect(Math.hypot(only!.x_m - 5.2, only!.y_m - 3.9)).toBeLessThan(0.3);
   await screenshot(page, testInfo, 'imported-example-bundle');
 });
+
+test('the robots panel shows each robot with its state, last seen and batches', async ({ page, request, demoSession }) => {
+  await openSession(page, demoSession);
+  await page.getByRole('tab', { name: 'Robots & exports' }).click();
+  const panel = page.getByRole('region', { name: 'Robots' });
+  const { robots } = (await (await request.get(`/api/sessions/${demoSession}/robots`)).json()) as {
+    robots: { robot: string; batches: number }[];
+  };
+  expect(robots.length).toBeGreaterThan(0);
+  for (const robot of robots) {
+    const row = panel.getByRole('listitem').filter({ hasText: robot.robot });
+    await expect(row).toContainText(/online|offline/);
+    await expect(row).toContainText(/last seen \d+ s ago/);
+    await expect(row).toContainText(/\d+ batches/);
+  }
+});
