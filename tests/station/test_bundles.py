@@ -1,8 +1,10 @@
 """Session bundles through a running station: import (zip, tar.gz), refusals, export, replay."""
 
+import http.client
 import io
 import json
 import math
+import os
 import stat
 import subprocess
 import tarfile
@@ -15,6 +17,9 @@ from typing import Any
 import httpx
 import pytest
 from station_harness import EARSHOT, SOURCE_M, Station, running_station
+
+MIB = 1024 * 1024
+BOUNDARY = "earshot-test-boundary"
 
 
 @pytest.fixture(scope="module")
@@ -157,9 +162,156 @@ def test_not_an_archive_and_bad_bundles_are_refused(
     assert "r1_002.wav" in answer.json()["detail"]
 
 
-def test_an_upload_over_the_limit_is_refused(client: httpx.Client) -> None:
-    answer = refused_without_a_session(client, b"\0" * (33 * 1024 * 1024), "big.zip")
+def stored_zip(directory: Path, extra: dict[str, bytes] | None = None) -> bytes:
+    """The bundle in `directory` zipped without compression, with `extra` files beside it."""
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_STORED) as archive:
+        for path in sorted(directory.iterdir()):
+            archive.write(path, path.name)
+        for name, content in (extra or {}).items():
+            archive.writestr(name, content)
+    return buffer.getvalue()
+
+
+def multipart_chunks(content: bytes, name: str) -> Iterator[bytes]:
+    """`content` as the multipart field `file`, in 64 KiB pieces: httpx sends it chunked."""
+    yield (
+        f"--{BOUNDARY}\r\n"
+        f'Content-Disposition: form-data; name="file"; filename="{name}"\r\n'
+        "Content-Type: application/octet-stream\r\n\r\n"
+    ).encode()
+    for start in range(0, len(content), 64 * 1024):
+        yield content[start : start + 64 * 1024]
+    yield f"\r\n--{BOUNDARY}--\r\n".encode()
+
+
+def upload_chunked(client: httpx.Client, content: bytes, name: str) -> httpx.Response:
+    answer = client.post(
+        "/api/sessions/import",
+        content=multipart_chunks(content, name),
+        headers={"Content-Type": f"multipart/form-data; boundary={BOUNDARY}"},
+    )
+    assert "content-length" not in answer.request.headers
+    return answer
+
+
+def session_ids(client: httpx.Client) -> set[int]:
+    return {session["id"] for session in client.get("/api/sessions").json()["sessions"]}
+
+
+def test_a_bundle_upload_over_32_mib_is_imported(
+    client: httpx.Client, station: Station, example_bundle: Path
+) -> None:
+    # Beside the bundle, what the bundle reader ignores: 34 MiB that no zip can shrink.
+    content = stored_zip(example_bundle, {"video/front.mkv": os.urandom(34 * MIB)})
+    assert len(content) > 34 * MIB
+    answer = upload(client, content)
+    assert answer.status_code == 201, answer.text
+    session_id = answer.json()["id"]
+    assert answer.json()["fusion"]["measurements"] > 0
+    assert near_source(victims_of(client, session_id))
+    archived = station.db.parent / "archive" / str(session_id)
+    assert sorted(p.name for p in archived.iterdir()) == [f"r1_00{i}.wav" for i in range(4)]
+
+
+def test_a_chunked_upload_is_imported(client: httpx.Client, example_bundle: Path) -> None:
+    answer = upload_chunked(client, zipped(example_bundle), "bundle.zip")
+    assert answer.status_code == 201, answer.text
+    assert near_source(victims_of(client, answer.json()["id"]))
+
+
+@pytest.fixture(scope="module")
+def spool(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The temporary directory (TMPDIR) of the station that takes uploads up to 1 MiB."""
+    return tmp_path_factory.mktemp("spool")
+
+
+@pytest.fixture(scope="module")
+def small_station(tmp_path_factory: pytest.TempPathFactory, spool: Path) -> Iterator[Station]:
+    """A station started with `--max-upload-mib 1`."""
+    directory = tmp_path_factory.mktemp("small-uploads")
+    running = Station(
+        directory / "var" / "earshot.db",
+        directory / "station.log",
+        args=("--max-upload-mib", "1"),
+        env={"TMPDIR": str(spool)},
+    )
+    running.start()
+    try:
+        yield running
+    finally:
+        running.stop()
+
+
+def test_a_chunked_upload_over_the_limit_is_refused_as_it_streams(
+    small_station: Station, spool: Path, example_bundle: Path
+) -> None:
+    content = stored_zip(example_bundle, {"video/front.mkv": os.urandom(2 * MIB)})
+    with small_station.client() as client:
+        sessions = session_ids(client)
+        spooled = set(spool.iterdir())
+        answer = upload_chunked(client, content, "bundle.zip")
+        assert answer.status_code == 413
+        assert answer.json() == {"detail": f"request body over the station's limit of {MIB} bytes"}
+        assert session_ids(client) == sessions
+        assert set(spool.iterdir()) == spooled
+        assert not (small_station.db.parent / "archive").exists()
+        assert client.get("/api/health").status_code == 200
+
+
+def test_a_declared_length_over_the_limit_is_refused_before_the_body(
+    small_station: Station,
+) -> None:
+    connection = http.client.HTTPConnection("127.0.0.1", small_station.port, timeout=10.0)
+    try:
+        connection.putrequest("POST", "/api/sessions/import")
+        connection.putheader("Content-Type", f"multipart/form-data; boundary={BOUNDARY}")
+        connection.putheader("Content-Length", str(MIB + 1))
+        connection.endheaders()
+        # Not a byte of the body is sent: the answer comes from the headers alone.
+        answer = connection.getresponse()
+        assert answer.status == 413
+        assert json.loads(answer.read()) == {
+            "detail": f"request body over the station's limit of {MIB} bytes"
+        }
+    finally:
+        connection.close()
+
+
+def test_a_bundle_that_unpacks_to_over_twice_the_limit_is_refused(
+    small_station: Station, example_bundle: Path
+) -> None:
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        archive.writestr("session.json", (example_bundle / "session.json").read_text())
+        archive.writestr("padding.bin", bytes(2 * MIB + 1))
+    with small_station.client() as client:
+        answer = refused_without_a_session(client, buffer.getvalue(), "small.zip")
     assert answer.status_code == 413
+    assert f"over the limit of {2 * MIB}" in answer.json()["detail"]
+
+
+@pytest.mark.parametrize(
+    ("value", "says"),
+    [
+        ("0", "greater than or equal to 1"),
+        ("-5", "greater than or equal to 1"),
+        ("lots", "valid integer"),
+    ],
+)
+def test_a_bad_upload_limit_exits_2(tmp_path: Path, value: str, says: str) -> None:
+    done = subprocess.run(
+        [str(EARSHOT), "serve", "--db", str(tmp_path / "x.db"), "--max-upload-mib", value],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+        env={**os.environ, "COLUMNS": "200"},
+    )
+    assert done.returncode == 2
+    assert "--max-upload-mib" in done.stderr
+    assert says in done.stderr
+    assert not (tmp_path / "x.db").exists()
 
 
 def test_exported_bundle_replays_to_the_same_victims(

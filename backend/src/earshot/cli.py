@@ -234,6 +234,14 @@ def serve(
             show_default=False,
         ),
     ] = None,
+    max_upload_mib: Annotated[
+        int,
+        typer.Option(
+            min=1,
+            help="Largest session bundle upload (POST /api/sessions/import), MiB; it may "
+            "unpack to twice that.",
+        ),
+    ] = 512,
 ) -> None:
     """Run the control station: REST under /api, the console stream under /ws, the console at /."""
     from pydantic import ValidationError
@@ -256,6 +264,7 @@ def serve(
             port=port,
             tokens=access,
             console_dir=console_dir or default_console_dir(),
+            max_upload_bytes=max_upload_mib * 1024 * 1024,
         )
     except ValidationError as error:
         fail(str(error.errors(include_url=False)[0]["msg"]))

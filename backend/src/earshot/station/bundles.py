@@ -38,12 +38,6 @@ from earshot.station.live import LiveSession, _Bounds, live_grid
 from earshot.station.station import Station
 from earshot.store import ArchivedRecording, SessionSettings
 
-IMPORT_MAX_BYTES = 512 * 1024 * 1024
-"""Largest bundle upload (compressed), bytes."""
-
-UNPACKED_MAX_BYTES = 2 * IMPORT_MAX_BYTES
-"""Largest bundle once unpacked: a small archive that unpacks to more is refused."""
-
 OBSERVATIONS_PER_BATCH = 256
 """Observations per ingest batch when a bundle is replayed into a session."""
 
@@ -80,18 +74,23 @@ class _RobotReplay:
 
 
 def import_bundle(station: Station, upload: BinaryIO, filename: str) -> LiveSession:
-    """Unpack, check and replay an uploaded bundle (.zip or .tar.gz) into a new session."""
+    """Unpack, check and replay an uploaded bundle (.zip or .tar.gz) into a new session.
+
+    The upload may be up to the station's `max_upload_bytes`, and unpack to up to its
+    `max_unpacked_bytes`; UploadTooLargeError otherwise, before anything is written.
+    """
+    limits = station.settings
     upload.seek(0, io.SEEK_END)
     size = upload.tell()
     upload.seek(0)
-    if size > IMPORT_MAX_BYTES:
+    if size > limits.max_upload_bytes:
         raise UploadTooLargeError(
-            f"the bundle upload is {size} bytes, over the limit of {IMPORT_MAX_BYTES} bytes"
+            f"the bundle upload is {size} bytes, over the limit of {limits.max_upload_bytes} bytes"
         )
     with tempfile.TemporaryDirectory(prefix="earshot-import-") as temporary:
         root = Path(temporary) / "bundle"
         root.mkdir()
-        unpack(upload, filename, root)
+        unpack(upload, filename, root, limits.max_unpacked_bytes)
         directory = _bundle_directory(root)
         try:
             bundle = open_bundle(directory)
@@ -120,14 +119,18 @@ def import_bundle(station: Station, upload: BinaryIO, filename: str) -> LiveSess
         return live
 
 
-def unpack(upload: BinaryIO, filename: str, root: Path) -> None:
-    """Unpack a zip or gzipped tar into `root`, refusing any member that would leave it."""
+def unpack(upload: BinaryIO, filename: str, root: Path, max_bytes: int) -> None:
+    """Unpack a zip or gzipped tar into `root`, refusing any member that would leave it.
+
+    UploadTooLargeError, before anything is unpacked, when its members add up to more than
+    `max_bytes`.
+    """
     head = upload.read(4)
     upload.seek(0)
     if head.startswith(b"PK"):
-        _unzip(upload, root)
+        _unzip(upload, root, max_bytes)
     elif head.startswith(b"\x1f\x8b"):
-        _untar(upload, root)
+        _untar(upload, root, max_bytes)
     else:
         raise BundleUploadError(f"{filename or 'the upload'}: not a .zip or .tar.gz archive")
 
@@ -159,7 +162,7 @@ class _Member:
     open: Callable[[], IO[bytes] | None]
 
 
-def _unzip(upload: BinaryIO, root: Path) -> None:
+def _unzip(upload: BinaryIO, root: Path, max_bytes: int) -> None:
     try:
         archive = zipfile.ZipFile(upload)
     except zipfile.BadZipFile as error:
@@ -175,10 +178,10 @@ def _unzip(upload: BinaryIO, root: Path) -> None:
             )
             for info in archive.infolist()
         ]
-        _extract(members, root, (zipfile.BadZipFile, OSError, NotImplementedError))
+        _extract(members, root, max_bytes, (zipfile.BadZipFile, OSError, NotImplementedError))
 
 
-def _untar(upload: BinaryIO, root: Path) -> None:
+def _untar(upload: BinaryIO, root: Path, max_bytes: int) -> None:
     try:
         archive = tarfile.open(fileobj=upload, mode="r:gz")  # noqa: SIM115 (closed below)
     except (tarfile.TarError, OSError, EOFError) as error:
@@ -198,13 +201,16 @@ def _untar(upload: BinaryIO, root: Path) -> None:
             )
             for info in infos
         ]
-        _extract(members, root, (tarfile.TarError, OSError, EOFError))
+        _extract(members, root, max_bytes, (tarfile.TarError, OSError, EOFError))
 
 
 def _extract(
-    members: list[_Member], root: Path, read_errors: tuple[type[BaseException], ...]
+    members: list[_Member],
+    root: Path,
+    max_bytes: int,
+    read_errors: tuple[type[BaseException], ...],
 ) -> None:
-    """Check every member first (kind, path, total size), then unpack them under `root`."""
+    """Check every member first (kind, path, total size up to `max_bytes`), then unpack them."""
     total = 0
     for member in members:
         if not member.is_plain:
@@ -214,9 +220,9 @@ def _extract(
             )
         _member_path(root, member.name)
         total += member.size
-    if total > UNPACKED_MAX_BYTES:
+    if total > max_bytes:
         raise UploadTooLargeError(
-            f"the bundle unpacks to {total} bytes, over the limit of {UNPACKED_MAX_BYTES}"
+            f"the bundle unpacks to {total} bytes, over the limit of {max_bytes}"
         )
     for member in members:
         target = _member_path(root, member.name)

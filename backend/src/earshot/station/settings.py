@@ -44,7 +44,16 @@ class StationSettings(BaseModel):
         "every request, so a console built later is served without a restart. None: none.",
     )
     max_request_bytes: int = Field(
-        32 * 1024 * 1024, ge=1024, description="Largest request body (uploads, batches), bytes."
+        32 * 1024 * 1024,
+        ge=1024,
+        description="Largest request body (robot batches, maps), bytes; read whole before its "
+        "route runs. A bundle upload has its own limit, `max_upload_bytes`.",
+    )
+    max_upload_bytes: int = Field(
+        512 * 1024 * 1024,
+        ge=1024,
+        description="Largest session bundle upload (POST /api/sessions/import), bytes; it "
+        "streams to a temporary file, and may unpack to `max_unpacked_bytes`.",
     )
     max_batch_items: int = Field(
         20_000, ge=1, description="Most poses or observations in one robot batch."
@@ -78,3 +87,11 @@ class StationSettings(BaseModel):
     candidate_refresh_s: float = Field(
         0.1, ge=0.0, le=10.0, description="Candidates are refreshed at most this often."
     )
+
+    @property
+    def max_unpacked_bytes(self) -> int:
+        """Largest bundle once unpacked, bytes: twice `max_upload_bytes`.
+
+        A small archive that unpacks to more is refused.
+        """
+        return 2 * self.max_upload_bytes

@@ -10,16 +10,23 @@ from earshot.station import bundles
 from earshot.station.routes.common import SessionDep, StationDep
 from earshot.station.wire import SessionOut
 
-router = APIRouter(prefix="/api/sessions")
+IMPORT_PATH = "/api/sessions/import"
+"""The bundle upload: the one path whose body streams to its route, up to the station's
+max_upload_bytes (app.py's BodyLimit); every other body is held to max_request_bytes."""
+
+router = APIRouter()
 
 
 @router.post(
-    "/import",
+    IMPORT_PATH,
     status_code=201,
     tags=["sessions"],
     responses={
         400: {"description": "Not a .zip or .tar.gz, or a member outside the bundle."},
-        413: {"description": "The upload, or what it unpacks to, is over the limit."},
+        413: {
+            "description": "The upload is over the station's limit (`earshot serve "
+            "--max-upload-mib`, 512 MiB by default), or what it unpacks to over twice that."
+        },
         422: {"description": "The bundle cannot be read (the message names the file)."},
     },
 )
@@ -31,7 +38,7 @@ def import_session(
     return bundles.import_bundle(station, file.file, file.filename or "").info()
 
 
-@router.get("/{sid}/export/bundle.zip", response_class=Response, tags=["exports"])
+@router.get("/api/sessions/{sid}/export/bundle.zip", response_class=Response, tags=["exports"])
 def bundle_zip(live: SessionDep, station: StationDep) -> Response:
     """The session as a session bundle, with its archived audio (`earshot replay` reads it)."""
     return Response(
