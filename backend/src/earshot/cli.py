@@ -28,8 +28,6 @@ app = typer.Typer(
 
 REPO_SHARED_SCHEMA = Path(__file__).resolve().parents[3] / "shared-schema"
 
-REPO_SHARED_SCHEMA = Path(__file__).resolve().parents[3] / "shared-schema"
-
 DEFAULT_DB = Path("var/earshot.db")
 DbOption = Annotated[Path, typer.Option(help="The station's SQLite store.")]
 HostOption = Annotated[str, typer.Option(help="Address to listen on.")]
@@ -197,7 +195,6 @@ def schema(
     """Check (or rewrite) shared-schema/: the JSON Schemas and the station's OpenAPI document."""
     from earshot.contracts import stale_schemas, write_schemas
 
-    directory = directory or REPO_SHARED_SCHEMA
     directory = directory or REPO_SHARED_SCHEMA
     if write:
         for path in write_schemas(directory):
