@@ -121,6 +121,27 @@ class Parameters(BaseModel):
         description="Lag error of a reading in echoes: centred zones widen to its angle.",
         json_schema_extra=_unit("samples"),
     )
+    ego_poses_min: int = Field(
+        3,
+        ge=2,
+        le=1000,
+        description="Ego-noise: poses a lag must recur in (robot frame, unexplained by any place).",
+        json_schema_extra=_unit("poses"),
+    )
+    ego_share_min: float = Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="Ego-noise: share of the robot's recent poses a recurring lag must be in.",
+        json_schema_extra=_unit(""),
+    )
+    ego_lag_tolerance_samples: float = Field(
+        1.0,
+        gt=0.0,
+        le=5.0,
+        description="Ego-noise: how far apart two poses' lags may be and still be the same.",
+        json_schema_extra=_unit("samples"),
+    )
     sensor_model: SensorModelName = Field(
         "log-odds",
         description="How a reading changes the map: paper, log-odds or soft.",

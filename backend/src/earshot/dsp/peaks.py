@@ -96,7 +96,7 @@ class PeakFinder:
             found.append((lag, score))
             residual -= self._response(lag, score)
             barred |= np.abs(self.lags - lag) < self.main_lobe_half_width
-            barred |= _positive_lobe(current, best)
+            barred |= positive_lobe(current, best)
             current = correlation(residual[np.newaxis], self.integer_steering)[0]
         found = self._jointly_refined(weighted, found)
         found.sort(key=lambda peak: -peak[1])
@@ -170,6 +170,7 @@ def evidence_peaks(
     significance_min: float,
     max_sources: int,
     secondary_ratio_min: float,
+    set_aside: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[tuple[float, float], ...]:
     """Peaks (lag in samples, score) of correlation evidence given at the integer lags only.
 
@@ -177,11 +178,13 @@ def evidence_peaks(
     peak is a local maximum standing `significance_min` noise deviations high, placed to
     a sub-sample lag by a parabola through its neighbours (the band-limited correlation
     is smooth at the sample scale), and the positive lobe it stands on is barred. A
-    further peak must reach `secondary_ratio_min` of the first.
+    further peak must reach `secondary_ratio_min` of the first. The lags
+    `set_aside` (known not to hold sources, such as the lobes of the robot's own
+    noise) are barred from the start, so that the first peak is the strongest other.
     """
     max_integer_lag = (evidence.size - 1) // 2
     lags = np.arange(-max_integer_lag, max_integer_lag + 1, dtype=np.float64)
-    barred = np.zeros(evidence.shape, dtype=bool)
+    barred = np.zeros(evidence.shape, dtype=bool) if set_aside is None else set_aside.copy()
     found: list[tuple[float, float]] = []
     while len(found) < max_sources:
         open_evidence = np.where(barred, -np.inf, evidence)
@@ -199,11 +202,11 @@ def evidence_peaks(
             if left <= score >= right and curvature < 0.0:
                 lag += 0.5 * (left - right) / curvature
         found.append((float(np.clip(lag, -max_lag_samples, max_lag_samples)), score))
-        barred |= _positive_lobe(evidence, best) | (np.abs(lags - lag) < 2.0)
+        barred |= positive_lobe(evidence, best) | (np.abs(lags - lag) < 2.0)
     return tuple(found)
 
 
-def _positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:
+def positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:
     """The lags around `peak` over which the correlation stays positive: its actual lobe.
 
     A source whose energy sits low in the band (a voice) has a wider main lobe than the

@@ -6,7 +6,8 @@ addition x ↦ clip(x + d, lo, hi) followed by another is again a clamped additi
 readings of a pose fold into one (sum, low, high) per table entry and every cell ends
 exactly where reading-by-reading updates would have left it. Models that count a pose
 as one look (`SensorModel.pose_mean`) apply the change of the pose's one reading
-(`measurement.pose_reading`) instead.
+(`measurement.pose_reading`) instead, looking past the lags the robot's own noise holds
+(`egonoise.EgoNoiseTracker`).
 The touch count grows by one per pose (readings from one place are one look, not
 independent evidence), and the true-triangulation flag compares world sector IDs
 across poses, as the paper's does (with a gap of `triangulation_sector_gap` sectors: 1
@@ -22,9 +23,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from earshot.fusion.egonoise import EgoNoiseTracker
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, NO_SECTOR, GridGeometry, Layers, Rect
-from earshot.fusion.measurement import Measurement, pose_reading
+from earshot.fusion.measurement import Measurement, pose_reading, without_lags
 from earshot.fusion.sensor_models import SENSOR_MODELS
 from earshot.params import Parameters
 
@@ -69,6 +71,7 @@ class Fusion:
         self._low, self._high = self.model.bounds(params)
         self._gap = params.triangulation_sector_gap
         self._group: _PoseGroup | None = None
+        self.ego_noise = EgoNoiseTracker(params)
         self.looks: list[Measurement] = []
         """The readings that put a source on the map (pose readings for pose models)."""
 
@@ -119,7 +122,9 @@ class Fusion:
     def flush(self) -> Rect:
         """Apply the readings of the pose in progress; returns the cells it changed."""
         if self._group is not None and self._group.pending:
-            self._compose(pose_reading(self._group.pending, self.params))
+            reading = pose_reading(self._group.pending, self.params)
+            ego_lags = self.ego_noise.update(reading)
+            self._compose(without_lags(reading, ego_lags, self.params))
         group, self._group = self._group, None
         if group is None or group.readings == 0 or group.footprint.rect.empty:
             if group is not None and group.readings and group.footprint.rect.empty:

@@ -13,10 +13,11 @@ from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
+import numpy.typing as npt
 
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
-from earshot.dsp.peaks import evidence_peaks
+from earshot.dsp.peaks import evidence_peaks, positive_lobe
 from earshot.dsp.spectra import RealArray
 from earshot.params import Parameters
 from earshot.poses import PoseTable
@@ -110,6 +111,48 @@ def pose_reading(readings: list[Measurement], params: Parameters) -> Measurement
     # With none loud, all are averaged: T is an absolute level and microphones' gains
     # differ, while the significance test of the peaks is not fooled by the gain.
     return _mean_reading(loud or readings, readings[len(readings) // 2], params)
+
+
+def without_lags(
+    reading: Measurement, set_aside_lags: tuple[float, ...], params: Parameters
+) -> Measurement:
+    """The reading with its peaks sought again, the lobes at `set_aside_lags` barred.
+
+    For lags known to hold no source (the robot's own noise, see `fusion.egonoise`):
+    what the reading holds besides them, judged against the noise floor rather than
+    against the peak set aside.
+    """
+    if not set_aside_lags:
+        return reading
+    barred = np.zeros(reading.evidence.shape, dtype=bool)
+    for lag in set_aside_lags:
+        barred |= lobe(reading.evidence, lag)
+    peaks = evidence_peaks(
+        reading.evidence,
+        reading.noise_deviation,
+        reading.pair.max_lag_samples,
+        params.peak_significance_min,
+        params.max_sources,
+        params.secondary_peak_ratio_min,
+        barred,
+    )
+    return replace(
+        reading,
+        peak_lags_samples=tuple(lag for lag, _ in peaks),
+        peak_scores=tuple(score for _, score in peaks),
+    )
+
+
+def lobe(evidence: npt.NDArray[np.floating], lag: float) -> npt.NDArray[np.bool_]:
+    """The integer lags of the lobe a peak at `lag` stands on.
+
+    Where the evidence stays positive around it, and at least the two lags either side.
+    """
+    max_integer_lag = (evidence.size - 1) // 2
+    nearest = int(np.clip(round(lag) + max_integer_lag, 0, evidence.size - 1))
+    lags = np.arange(-max_integer_lag, max_integer_lag + 1)
+    mask: npt.NDArray[np.bool_] = positive_lobe(evidence, nearest) | (np.abs(lags - lag) < 2.0)
+    return mask
 
 
 def _mean_reading(

@@ -1,0 +1,122 @@
+"""Ego-noise: lags that stay put in the robot frame wherever the robot goes.
+
+A fan or a motor fixed to the robot's body is heard at one lag (in the robot frame) from
+every pose, however the robot is placed: the delay between the microphones depends only
+on where the noise sits on the body. A source in the world is heard at a lag that
+changes with the pose. So a lag that recurs in the pose readings of one robot, from
+poses that no single place in the world could be heard at that lag from, is the
+robot's own noise; the readings of that robot then look past it (see
+`measurement.without_lags`).
+
+The test is causal (it uses the robot's poses so far, up to `HISTORY_POSES` of them),
+so that a live map fused reading by reading and a replay of the same log agree.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from earshot.fusion.measurement import Measurement
+from earshot.params import Parameters
+
+HISTORY_POSES = 24
+"""The last poses of each robot the test looks at: ego-noise is there at every pose."""
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PoseLags:
+    """Where one pose reading was taken and the lags of its peaks (robot frame)."""
+
+    center_m: tuple[float, float]
+    axis_rad: float
+    max_lag_samples: float
+    lags_samples: tuple[float, ...]
+
+
+class EgoNoiseTracker:
+    """Finds each robot's ego-noise lags from its pose readings, one pose at a time."""
+
+    def __init__(self, params: Parameters) -> None:
+        """No pose seen yet; the thresholds come from the `ego_*` parameters."""
+        self.params = params
+        self._history: dict[str, deque[PoseLags]] = {}
+
+    def update(self, reading: Measurement) -> tuple[float, ...]:
+        """Record a pose reading (its peaks before any are set aside); return its ego lags.
+
+        The ego lags are those of the reading's peaks that at least `ego_poses_min` of
+        the robot's poses so far (and at least `ego_share_min` of them) also hold,
+        within `ego_lag_tolerance_samples`, and that no one place within the reliable
+        range explains from all those poses.
+        """
+        pair = reading.pair
+        history = self._history.setdefault(reading.robot, deque(maxlen=HISTORY_POSES))
+        history.append(
+            PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, reading.peak_lags_samples)
+        )
+        if len(history) < self.params.ego_poses_min:
+            return ()
+        return tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
+
+    def _is_ego(self, lag: float, history: deque[PoseLags]) -> bool:
+        tolerance = self.params.ego_lag_tolerance_samples
+        members = []
+        for pose in history:
+            near = [other for other in pose.lags_samples if abs(other - lag) <= tolerance]
+            if near:
+                members.append((pose, min(near, key=lambda other: abs(other - lag))))
+        needed = max(self.params.ego_poses_min, math.ceil(self.params.ego_share_min * len(history)))
+        if len(members) < needed:
+            return False
+        return not explained_by_one_place(members, tolerance, self.params.reliable_range_m)
+
+
+def explained_by_one_place(
+    members: list[tuple[PoseLags, float]], tolerance_samples: float, range_m: float
+) -> bool:
+    """Whether one point within `range_m` of every pose gives each pose its lag.
+
+    The candidates are the crossings of the poses' bearings, two by two (each lag is a
+    pair of mirrored rays); a point explains a pose when the lag a source there would
+    make is within `tolerance_samples` of the pose's own.
+    """
+    centers = np.array([pose.center_m for pose, _ in members], dtype=np.float64)
+    axes = np.array([pose.axis_rad for pose, _ in members], dtype=np.float64)
+    k = np.array([pose.max_lag_samples for pose, _ in members], dtype=np.float64)
+    lags = np.array([lag for _, lag in members], dtype=np.float64)
+    opening = np.arccos(np.clip(lags / k, -1.0, 1.0))
+    directions = np.concatenate([axes + opening, axes - opening])
+    origins = np.concatenate([centers, centers])
+    points = _crossings(origins, directions)
+    if points.size == 0:
+        return False
+    dx = points[:, np.newaxis, 0] - centers[np.newaxis, :, 0]
+    dy = points[:, np.newaxis, 1] - centers[np.newaxis, :, 1]
+    predicted = k * np.cos(np.arctan2(dy, dx) - axes)
+    fits = (np.abs(predicted - lags) <= tolerance_samples) & (np.hypot(dx, dy) <= range_m)
+    return bool(fits.all(axis=1).any())
+
+
+def _crossings(origins: FloatArray, directions: FloatArray) -> FloatArray:
+    """Every point where two of the rays (origin, direction) cross ahead of both origins."""
+    ux, uy = np.cos(directions), np.sin(directions)
+    i, j = np.triu_indices(directions.size, k=1)
+    denominator = ux[i] * uy[j] - uy[i] * ux[j]
+    dx = origins[j, 0] - origins[i, 0]
+    dy = origins[j, 1] - origins[i, 1]
+    usable = np.abs(denominator) > 1e-9
+    safe = np.where(usable, denominator, 1.0)
+    along_i = (dx * uy[j] - dy * ux[j]) / safe
+    along_j = (dx * uy[i] - dy * ux[i]) / safe
+    ahead = usable & (along_i > 0) & (along_j > 0)
+    points: FloatArray = np.stack(
+        [origins[i, 0] + along_i * ux[i], origins[i, 1] + along_i * uy[i]], axis=1
+    )[ahead]
+    return points

@@ -1,0 +1,145 @@
+import math
+
+import numpy as np
+import pytest
+
+from earshot.dsp.geometry import PairGeometry
+from earshot.fusion.candidates import find_regions
+from earshot.fusion.egonoise import EgoNoiseTracker, PoseLags, explained_by_one_place
+from earshot.fusion.fuse import Fusion
+from earshot.fusion.grid import GridGeometry
+from earshot.fusion.measurement import Measurement
+from earshot.params import Parameters
+
+GRID = GridGeometry.spanning(-1.0, -1.0, 7.0, 6.0, 0.05)
+SOURCE = (3.0, 2.5)
+FAN_LAG = -9.6
+"""A fan 18 cm behind and 8 cm right of the pair: the same lag from every pose."""
+
+
+def facing_off(x: float, y: float, off_rad: float) -> tuple[float, float, float]:
+    return x, y, math.atan2(SOURCE[1] - y, SOURCE[0] - x) + off_rad
+
+
+# A robot going round the source, its front (the broadside) up to 40° off the source.
+STOPS = [
+    facing_off(0.8, 0.6, 0.3),
+    facing_off(3.2, 0.3, -0.5),
+    facing_off(5.4, 0.9, 0.6),
+    facing_off(5.6, 3.8, -0.2),
+    facing_off(3.4, 4.9, 0.7),
+    facing_off(0.9, 4.2, -0.6),
+]
+
+
+def pair_at(x: float, y: float, yaw: float) -> PairGeometry:
+    return PairGeometry(0.2, yaw + math.pi / 2, (x, y), 48000.0, 343.0)
+
+
+def lag_of(pair: PairGeometry, point: tuple[float, float]) -> float:
+    cx, cy = pair.center_m
+    return pair.lag_samples_of_direction(math.atan2(point[1] - cy, point[0] - cx))
+
+
+def bump(lags: np.ndarray, lag: float, height: float, half_width: float) -> np.ndarray:
+    """A peak `height` high whose lobe is `half_width` lags wide either side."""
+    lobe = np.abs(lags - lag) < half_width
+    return height * np.cos((lags - lag) * math.pi / (2 * half_width)) * lobe
+
+
+def stop_readings(
+    stop: int, rng: np.random.Generator, fan: bool = True, source: bool = True
+) -> list[Measurement]:
+    """Eight windows from one stop: a loud, wide fan lobe and a weaker world source."""
+    pair = pair_at(*STOPS[stop])
+    lags = np.arange(-pair.max_integer_lag, pair.max_integer_lag + 1, dtype=np.float64)
+    readings = []
+    for window in range(8):
+        evidence = rng.normal(0.0, 1.0, lags.size)
+        if fan:
+            evidence += bump(lags, FAN_LAG, 30.0, 6.0) - bump(lags, FAN_LAG + 9.0, 6.0, 3.0)
+        if source:
+            evidence += bump(lags, lag_of(pair, SOURCE), 10.0, 2.5)
+        readings.append(
+            Measurement(
+                robot="r1",
+                t_s=20.0 * stop + 0.25 * window,
+                pair=pair,
+                energy_dbfs=-30.0,
+                evidence=evidence.astype(np.float32),
+                noise_deviation=1.0,
+                peak_lags_samples=(),
+                peak_scores=(),
+            )
+        )
+    return readings
+
+
+def mission(fan: bool = True, source: bool = True, seed: int = 3) -> list[Measurement]:
+    rng = np.random.default_rng(seed)
+    return [m for stop in range(len(STOPS)) for m in stop_readings(stop, rng, fan, source)]
+
+
+def candidates(measurements: list[Measurement], params: Parameters) -> list[tuple[float, float]]:
+    fusion = Fusion(GRID, params)
+    fusion.add_all(measurements)
+    regions = find_regions(fusion.layers, params, fusion.looks)
+    return [(region.x_m, region.y_m) for region in regions]
+
+
+def test_the_fans_lag_is_found_and_the_world_source_is_heard_past_it() -> None:
+    params = Parameters()
+    fusion = Fusion(GRID, params)
+    fusion.add_all(mission())
+    later = fusion.looks[params.ego_poses_min - 1 :]
+    assert later, "every stop after the first few must still hear the source"
+    for look in later:
+        assert look.peak_lags_samples[0] == pytest.approx(lag_of(look.pair, SOURCE), abs=0.5)
+        assert all(abs(lag - FAN_LAG) > 1.0 for lag in look.peak_lags_samples)
+
+
+def test_a_robot_fixed_source_and_a_world_source_give_one_candidate_at_the_world_source() -> None:
+    found = candidates(mission(), Parameters())
+    assert len(found) == 1
+    assert math.dist(found[0], SOURCE) < 0.15
+
+
+def test_without_the_ego_noise_stage_the_fan_masks_the_source() -> None:
+    # ego_poses_min above the number of stops switches the stage off.
+    found = candidates(mission(), Parameters(ego_poses_min=100))
+    assert all(math.dist(xy, SOURCE) > 0.5 for xy in found)
+
+
+def test_the_fan_alone_makes_no_candidate() -> None:
+    assert candidates(mission(source=False), Parameters()) == []
+
+
+def test_a_world_source_seen_at_one_lag_from_every_pose_is_not_ego_noise() -> None:
+    # Poses on a circle round the source, each facing along the circle: the source is
+    # at the same robot-frame lag from all of them, yet one place explains them all.
+    params = Parameters()
+    tracker = EgoNoiseTracker(params)
+    found = []
+    for i in range(6):
+        angle = i * math.tau / 6
+        x, y = SOURCE[0] + 2.0 * math.cos(angle), SOURCE[1] + 2.0 * math.sin(angle)
+        pair = pair_at(x, y, angle + math.pi / 2 + 0.3)
+        lag = lag_of(pair, SOURCE)
+        reading = Measurement(
+            "r1", float(i), pair, -30.0, np.zeros(57, np.float32), 1.0, (lag,), (0.5,)
+        )
+        found.append(tracker.update(reading))
+    assert found == [()] * 6
+
+
+def test_explained_by_one_place_holds_for_a_world_source_only() -> None:
+    def pose(stop: int, lag: float) -> tuple[PoseLags, float]:
+        pair = pair_at(*STOPS[stop])
+        return PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, (lag,)), lag
+
+    world = [pose(i, lag_of(pair_at(*STOPS[i]), SOURCE)) for i in range(4)]
+    assert explained_by_one_place(world, 1.0, 5.0)
+    robot_fixed = [pose(i, FAN_LAG) for i in range(4)]
+    assert not explained_by_one_place(robot_fixed, 1.0, 5.0)
+    # Beyond the reliable range, the world source explains nothing.
+    assert not explained_by_one_place(world, 1.0, 1.0)
