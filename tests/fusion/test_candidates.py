@@ -4,7 +4,13 @@ import numpy as np
 import pytest
 
 from earshot.dsp.geometry import PairGeometry
-from earshot.fusion.candidates import CandidateTracker, Region, find_regions, hearing
+from earshot.fusion.candidates import (
+    CandidateTracker,
+    Region,
+    explain_away,
+    find_regions,
+    hearing,
+)
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
@@ -131,3 +137,21 @@ def test_a_ghost_crossing_is_explained_away() -> None:
     assert len(explained) == 2
     for source in sources:
         assert min(math.dist((r.x_m, r.y_m), source) for r in explained) < 0.3
+
+
+def test_explaining_away_keeps_the_region_most_bearings_cross_first() -> None:
+    # A ghost more confident than the source, crossed by one bearing that also passes
+    # through the source (A's, along x = 3) and one stray (D's). The source, crossed by
+    # three poses' bearings, explains A's; the ghost is left with one and goes.
+    params = Parameters()
+    source, ghost = (3.0, 3.0), (3.0, 4.0)
+    looks = [
+        reading((3.0, 0.0, facing((3.0, 0.0), source)), [source], 0.0),
+        reading((0.0, 3.0, facing((0.0, 3.0), source)), [source], 1.0),
+        reading((6.0, 3.0, facing((6.0, 3.0), source)), [source], 2.0),
+        reading((1.0, 6.0, facing((1.0, 6.0), ghost)), [ghost], 3.0),
+    ]
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    regions = [Region(*ghost, spread, 0.1, 0.9, 40), Region(*source, spread, 0.1, 0.6, 40)]
+    kept = explain_away(regions, looks, params)
+    assert [(r.x_m, r.y_m) for r in kept] == [source]

@@ -104,24 +104,37 @@ def find_regions(
 def explain_away(
     regions: list[Region], looks: list[Measurement], params: Parameters
 ) -> list[Region]:
-    """Keep the regions that bearings not already spent on stronger ones still cross.
+    """Keep the regions that explain bearings no other kept region explains.
 
-    Two bearings always cross; with several sources they cross at ghosts too. Taking
-    the regions most confident first, each bearing (a look's peak) explains at most one
-    source: a region needs `hits_min` poses whose unspent bearings pass through it.
+    Two bearings always cross; with several sources and echoes they cross at ghosts
+    too. Each bearing (a look's peak) explains at most one source. Greedily, as a
+    consensus search does, the region crossed by the most poses' unspent bearings is
+    kept first (the more confident of a tie), and spends them; a region needs
+    `hits_min` such poses. The result keeps the regions' order (most confident first).
     """
-    spent: set[tuple[int, int]] = set()
-    kept = []
-    for region in regions:
-        support = {
+    supports = [
+        {
             (look, peak)
             for look, measurement in enumerate(looks)
             for peak in zone_holds(measurement, region.x_m, region.y_m, params)
-        } - spent
-        if len({look for look, _ in support}) >= params.hits_min:
-            kept.append(region)
-            spent |= support
-    return kept
+        }
+        for region in regions
+    ]
+    spent: set[tuple[int, int]] = set()
+    kept: list[int] = []
+    remaining = list(range(len(regions)))
+
+    def poses(index: int) -> int:
+        return len({look for look, _ in supports[index] - spent})
+
+    while remaining:
+        best = max(remaining, key=lambda index: (poses(index), regions[index].confidence))
+        if poses(best) < params.hits_min:
+            break
+        kept.append(best)
+        spent |= supports[best]
+        remaining.remove(best)
+    return [regions[index] for index in sorted(kept)]
 
 
 def suppress_neighbours(regions: list[Region], radius_m: float) -> list[Region]:
