@@ -143,3 +143,17 @@ def test_explained_by_one_place_holds_for_a_world_source_only() -> None:
     assert not explained_by_one_place(robot_fixed, 1.0, 5.0)
     # Beyond the reliable range, the world source explains nothing.
     assert not explained_by_one_place(world, 1.0, 1.0)
+
+
+def test_bearings_heard_before_the_fan_was_known_explain_nothing_once_it_is() -> None:
+    params = Parameters()
+    fusion = Fusion(GRID, params)
+    fusion.add_all(mission())
+    early = fusion.looks[0]
+    assert early.peak_lags_samples[0] == pytest.approx(FAN_LAG, abs=1.0)
+    assert fusion.ego_noise.known_lags("r1") == pytest.approx((FAN_LAG,), abs=1.0)
+    cleaned = fusion.source_looks()
+    assert len(cleaned) == len(fusion.looks)
+    assert all(abs(lag - FAN_LAG) > 1.0 for look in cleaned for lag in look.peak_lags_samples)
+    # What no ego lag touches is left as it was.
+    assert cleaned[-1] is fusion.looks[-1]

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -47,6 +47,7 @@ class EgoNoiseTracker:
         """No pose seen yet; the thresholds come from the `ego_*` parameters."""
         self.params = params
         self._history: dict[str, deque[PoseLags]] = {}
+        self._known: dict[str, list[float]] = {}
 
     def update(self, reading: Measurement) -> tuple[float, ...]:
         """Record a pose reading (its peaks before any are set aside); return its ego lags.
@@ -63,7 +64,37 @@ class EgoNoiseTracker:
         )
         if len(history) < self.params.ego_poses_min:
             return ()
-        return tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
+        found = tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
+        known = self._known.setdefault(reading.robot, [])
+        tolerance = self.params.ego_lag_tolerance_samples
+        for lag in found:
+            known[:] = [other for other in known if abs(other - lag) > tolerance] + [lag]
+        return found
+
+    def known_lags(self, robot: str) -> tuple[float, ...]:
+        """The robot's ego lags found so far (the latest estimate of each)."""
+        return tuple(self._known.get(robot, ()))
+
+    def without_known(self, look: Measurement) -> Measurement:
+        """The look without its peaks at its robot's ego lags found so far.
+
+        A pose heard before its robot's ego-noise was known keeps that noise among its
+        peaks; once known, such a bearing explains no source.
+        """
+        known = self.known_lags(look.robot)
+        tolerance = self.params.ego_lag_tolerance_samples
+        keep = [
+            index
+            for index, lag in enumerate(look.peak_lags_samples)
+            if all(abs(lag - other) > tolerance for other in known)
+        ]
+        if len(keep) == len(look.peak_lags_samples):
+            return look
+        return replace(
+            look,
+            peak_lags_samples=tuple(look.peak_lags_samples[i] for i in keep),
+            peak_scores=tuple(look.peak_scores[i] for i in keep),
+        )
 
     def _is_ego(self, lag: float, history: deque[PoseLags]) -> bool:
         tolerance = self.params.ego_lag_tolerance_samples

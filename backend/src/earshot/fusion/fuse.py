@@ -112,6 +112,15 @@ class Fusion:
         self.counts.fused += 1
         self.counts.robots.add(measurement.robot)
 
+    def source_looks(self) -> list[Measurement]:
+        """The looks, less their bearings at their robots' ego-noise lags found so far.
+
+        What explaining away (`candidates.explain_away`) weighs regions by: a robot's
+        first poses are heard before its ego-noise is known, and their bearings along
+        it explain no source.
+        """
+        return [self.ego_noise.without_known(look) for look in self.looks]
+
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
         changed = EMPTY_RECT
