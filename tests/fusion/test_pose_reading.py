@@ -1,4 +1,5 @@
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -76,3 +77,53 @@ def test_evidence_peaks_finds_separate_sources_but_not_shoulders_or_echoes() -> 
     wide = 0.8 * np.clip(1 - np.abs(LAGS - 3) / 8, 0, None)  # one wide lobe, no second source
     assert len(evidence_peaks(wide, 0.05, PAIR.max_lag_samples, 4.0, 3, 0.0)) == 1
     assert evidence_peaks(0.1 * evidence, 0.05, PAIR.max_lag_samples, 4.0, 3, 0.5) == ()
+
+
+def detecting(evidence: np.ndarray, lag: float, t_s: float) -> Measurement:
+    """A window whose own peak search found a source at `lag`, 8 noise deviations high."""
+    return replace(window(evidence, t_s=t_s), peak_lags_samples=(lag,), peak_scores=(0.48,))
+
+
+def taking_turns(rng: np.random.Generator) -> list[Measurement]:
+    """Knocking holds six windows of a pose, a voice the other two."""
+    knocks = [
+        detecting(bump(-10.0, 0.9) + rng.normal(0, 0.06, LAGS.size), -10.0, 0.25 * i)
+        for i in range(6)
+    ]
+    calls = [
+        detecting(bump(12.0, 0.5) + rng.normal(0, 0.06, LAGS.size), 12.0, 1.5 + 0.25 * i)
+        for i in range(2)
+    ]
+    return knocks + calls
+
+
+def test_a_source_that_holds_a_few_windows_only_is_a_peak_of_the_pose() -> None:
+    params = Parameters()
+    windows = taking_turns(np.random.default_rng(7))
+    mean_only = evidence_peaks(
+        np.mean([w.evidence for w in windows], axis=0),
+        0.06 / math.sqrt(len(windows)),
+        PAIR.max_lag_samples,
+        params.peak_significance_min,
+        params.max_sources,
+        params.secondary_peak_ratio_min,
+    )
+    assert [round(lag) for lag, _ in mean_only] == [-10]  # the mean hides the voice
+    reading = pose_reading(windows, params)
+    assert reading.peak_lags_samples == pytest.approx((-10.0, 12.0), abs=0.3)
+    # Its score is its significance in its window, in the pose's noise deviations.
+    assert reading.peak_scores[1] / reading.noise_deviation == pytest.approx(8.0)
+
+
+def test_a_window_detection_inside_the_main_lobe_of_a_pose_peak_adds_nothing() -> None:
+    params = Parameters()
+    rng = np.random.default_rng(8)
+    shoulder = detecting(bump(-10.0, 0.9) + rng.normal(0, 0.06, LAGS.size), -7.0, 2.0)
+    windows = [*taking_turns(rng)[:6], shoulder]
+    assert pose_reading(windows, params).peak_lags_samples == pytest.approx((-10.0,), abs=0.3)
+
+
+def test_set_aside_lags_are_neither_mean_peaks_nor_window_detections() -> None:
+    params = Parameters()
+    reading = pose_reading(taking_turns(np.random.default_rng(7)), params, (-10.0,))
+    assert reading.peak_lags_samples == pytest.approx((12.0,), abs=0.3)

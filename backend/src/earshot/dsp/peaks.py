@@ -15,12 +15,14 @@ before the next peak is sought.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
 
 from earshot.dsp.gcc import correlation, steering
-from earshot.dsp.spectra import ComplexArray, RealArray
+from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray
+from earshot.params import Parameters
 
 JOINT_REFINEMENT_PASSES = 3
 """Passes of re-fitting each of several peaks with the others removed."""
@@ -222,6 +224,13 @@ def positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:
         high += 1
     lobe[low : high + 1] = True
     return lobe
+
+
+@lru_cache(maxsize=32)
+def band_main_lobe_half_width(sample_rate_hz: float, params: Parameters) -> float:
+    """The main lobe's half width, in lags, of the band the parameters analyse at this rate."""
+    layout = FrameLayout.for_rate(sample_rate_hz, params)
+    return _main_lobe_half_width(2.0 * np.pi * layout.band_frequencies_hz / sample_rate_hz)
 
 
 def _main_lobe_half_width(omega_rad: npt.NDArray[np.float64]) -> float:

@@ -6,7 +6,7 @@ on where the noise sits on the body. A source in the world is heard at a lag tha
 changes with the pose. So a lag that recurs in the pose readings of one robot, from
 poses that no single place in the world could be heard at that lag from, is the
 robot's own noise; the readings of that robot then look past it (see
-`measurement.without_lags`).
+`measurement.pose_reading`).
 
 The test is causal (it uses the robot's poses so far, up to `HISTORY_POSES` of them),
 so that a live map fused reading by reading and a replay of the same log agree.

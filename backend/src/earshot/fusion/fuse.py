@@ -26,7 +26,7 @@ import numpy.typing as npt
 from earshot.fusion.egonoise import EgoNoiseTracker
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, NO_SECTOR, GridGeometry, Layers, Rect
-from earshot.fusion.measurement import Measurement, pose_reading, without_lags
+from earshot.fusion.measurement import Measurement, pose_reading
 from earshot.fusion.sensor_models import SENSOR_MODELS
 from earshot.params import Parameters
 
@@ -133,7 +133,9 @@ class Fusion:
         if self._group is not None and self._group.pending:
             reading = pose_reading(self._group.pending, self.params)
             ego_lags = self.ego_noise.update(reading)
-            self._compose(without_lags(reading, ego_lags, self.params))
+            if ego_lags:
+                reading = pose_reading(self._group.pending, self.params, ego_lags)
+            self._compose(reading)
         group, self._group = self._group, None
         if group is None or group.readings == 0 or group.footprint.rect.empty:
             if group is not None and group.readings and group.footprint.rect.empty:

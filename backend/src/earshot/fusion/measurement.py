@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
-from earshot.dsp.peaks import evidence_peaks, positive_lobe
+from earshot.dsp.peaks import band_main_lobe_half_width, evidence_peaks, positive_lobe
 from earshot.dsp.spectra import RealArray
 from earshot.params import Parameters
 from earshot.poses import PoseTable
@@ -98,7 +98,9 @@ def join_poses(
     return JoinedMeasurements(measurements, unposed)
 
 
-def pose_reading(readings: list[Measurement], params: Parameters) -> Measurement:
+def pose_reading(
+    readings: list[Measurement], params: Parameters, set_aside_lags: tuple[float, ...] = ()
+) -> Measurement:
     """What a robot heard from one pose, as one reading: its loud readings' mean evidence.
 
     The readings are one robot's from one place. Averaging the evidence of those whose
@@ -106,41 +108,98 @@ def pose_reading(readings: list[Measurement], params: Parameters) -> Measurement
     number, so that a voice in a reverberant room, too weak for any single window,
     stands out; the peaks are sought again in that mean. With no loud reading, the pose
     is silent unless the mean of all its readings still holds a significant peak.
+
+    Sources take turns (a voice between knocks, a beep between words): one that holds
+    a few windows only is lost in the mean beside a louder one that holds the others.
+    So, when the mean holds a source, each loud window's own strongest detection where
+    the pose's peaks leave room is a peak of the pose too (see
+    `_with_window_detections`), up to `max_sources`.
+
+    The lobes at `set_aside_lags` (known to hold no source: the robot's own noise, see
+    `fusion.egonoise`) are barred, so what the pose holds besides them is judged
+    against the noise floor rather than against the peak set aside.
     """
     loud = [m for m in readings if m.energy_dbfs >= params.energy_threshold_dbfs]
     # With none loud, all are averaged: T is an absolute level and microphones' gains
     # differ, while the significance test of the peaks is not fooled by the gain.
-    return _mean_reading(loud or readings, readings[len(readings) // 2], params)
+    mean = _mean_reading(loud or readings, readings[len(readings) // 2], params, set_aside_lags)
+    return _with_window_detections(mean, loud, params, set_aside_lags)
 
 
-def without_lags(
-    reading: Measurement, set_aside_lags: tuple[float, ...], params: Parameters
+def _with_window_detections(
+    mean: Measurement,
+    windows: list[Measurement],
+    params: Parameters,
+    set_aside_lags: tuple[float, ...],
 ) -> Measurement:
-    """The reading with its peaks sought again, the lobes at `set_aside_lags` barred.
+    """The pose reading plus the windows' detections of sources its peaks do not hold.
 
-    For lags known to hold no source (the robot's own noise, see `fusion.egonoise`):
-    what the reading holds besides them, judged against the noise floor rather than
-    against the peak set aside.
+    A window's strongest detection is another source when it lies outside the lobes of
+    the set-aside lags and farther from every peak of the pose than the band's main
+    lobe reaches (what the delay estimator itself cannot resolve is one source). Those
+    more windows agree on come first, then the more significant; each one taken is a
+    peak whose main lobe the next must clear. Its score is its significance in its
+    window, in the pose's noise deviations.
+
+    Only a pose whose mean holds a source gains peaks so: what this looks for is a
+    source masked by a louder one; a pose whose mean holds none is judged by its mean.
     """
-    if not set_aside_lags:
-        return reading
-    barred = np.zeros(reading.evidence.shape, dtype=bool)
-    for lag in set_aside_lags:
-        barred |= lobe(reading.evidence, lag)
-    peaks = evidence_peaks(
-        reading.evidence,
-        reading.noise_deviation,
-        reading.pair.max_lag_samples,
-        params.peak_significance_min,
-        params.max_sources,
-        params.secondary_peak_ratio_min,
-        barred,
+    if not mean.peak_lags_samples:
+        return mean
+    resolution = band_main_lobe_half_width(mean.pair.sample_rate_hz, params)
+    barred = _lobes(mean.evidence, set_aside_lags) | _near(
+        mean.evidence, mean.peak_lags_samples, resolution
     )
-    return replace(
-        reading,
-        peak_lags_samples=tuple(lag for lag, _ in peaks),
-        peak_scores=tuple(score for _, score in peaks),
-    )
+    max_integer_lag = (mean.evidence.size - 1) // 2
+    detections = []
+    for window in windows:
+        if window.peak_lags_samples:
+            lag, score = window.peak_lags_samples[0], window.peak_scores[0]
+            if not barred[_index(lag, max_integer_lag)]:
+                detections.append((lag, score / max(window.noise_deviation, 1e-12)))
+    agreeing = [
+        sum(abs(other - lag) <= WINDOW_AGREEMENT_SAMPLES for other, _ in detections)
+        for lag, _ in detections
+    ]
+    lags, scores = list(mean.peak_lags_samples), list(mean.peak_scores)
+    for (lag, significance), _count in sorted(
+        zip(detections, agreeing, strict=True), key=lambda item: (-item[1], -item[0][1])
+    ):
+        if len(lags) >= params.max_sources:
+            break
+        if barred[_index(lag, max_integer_lag)]:
+            continue
+        lags.append(lag)
+        scores.append(significance * mean.noise_deviation)
+        barred |= _near(mean.evidence, (lag,), resolution)
+    if len(lags) == len(mean.peak_lags_samples):
+        return mean
+    return replace(mean, peak_lags_samples=tuple(lags), peak_scores=tuple(scores))
+
+
+WINDOW_AGREEMENT_SAMPLES = 1.5
+"""Windows whose detections lie this close agree on one source."""
+
+
+def _index(lag: float, max_integer_lag: int) -> int:
+    return min(max(round(lag) + max_integer_lag, 0), 2 * max_integer_lag)
+
+
+def _near(evidence: RealArray, lags: tuple[float, ...], within: float) -> npt.NDArray[np.bool_]:
+    """The integer lags closer than `within` to any of `lags`."""
+    max_integer_lag = (evidence.size - 1) // 2
+    integer_lags = np.arange(-max_integer_lag, max_integer_lag + 1)
+    near = np.zeros(evidence.shape, dtype=bool)
+    for lag in lags:
+        near |= np.abs(integer_lags - lag) < within
+    return near
+
+
+def _lobes(evidence: RealArray, lags: tuple[float, ...]) -> npt.NDArray[np.bool_]:
+    barred = np.zeros(evidence.shape, dtype=bool)
+    for lag in lags:
+        barred |= lobe(evidence, lag)
+    return barred
 
 
 def lobe(evidence: npt.NDArray[np.floating], lag: float) -> npt.NDArray[np.bool_]:
@@ -156,7 +215,10 @@ def lobe(evidence: npt.NDArray[np.floating], lag: float) -> npt.NDArray[np.bool_
 
 
 def _mean_reading(
-    readings: list[Measurement], middle: Measurement, params: Parameters
+    readings: list[Measurement],
+    middle: Measurement,
+    params: Parameters,
+    set_aside_lags: tuple[float, ...],
 ) -> Measurement:
     """The readings' mean evidence, its noise deviation, its peaks and mean energy."""
     loud = readings
@@ -169,6 +231,7 @@ def _mean_reading(
         params.peak_significance_min,
         params.max_sources,
         params.secondary_peak_ratio_min,
+        _lobes(evidence, set_aside_lags),
     )
     mean_power = sum(10.0 ** (m.energy_dbfs / 10.0) for m in loud) / len(loud)
     return replace(
