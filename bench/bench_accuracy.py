@@ -1,6 +1,7 @@
 """Localisation accuracy over the scenario suite: recall, precision and position error.
 
-Run from backend/: ``uv run python ../bench/bench_accuracy.py [--quick] [--models ...]``.
+Run from backend/: ``uv run python ../bench/bench_accuracy.py [--quick] [--models ...]
+[--seed-offset N]``.
 
 Every scenario of tests/scenarios/ is simulated into a session bundle (cached under
 bench/out/scenarios/<name>/, keyed on a hash of the scenario file and the simulator's
@@ -10,6 +11,10 @@ one-to-one matching, nearest pairs first). Per tier and sensor model, and over a
 tiers, it prints recall (found sources / sources), precision (matched candidates /
 candidates) and the median and 90th-percentile error of the matched positions, and
 writes the same table, with every scenario's figures, to bench/out/accuracy.json.
+
+With ``--seed-offset N`` every scenario is simulated with its seed plus N (cached
+apart, written to accuracy-seed+N.json): the same rooms, sources and routes with other
+signals and noise, a held-out check that a change does not fit the suite's draws.
 """
 
 from __future__ import annotations
@@ -70,6 +75,9 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="one scenario per tier")
     parser.add_argument("--models", default=",".join(MODELS), help="comma-separated models")
     parser.add_argument("--out", type=Path, default=OUT, help="where the cache and JSON go")
+    parser.add_argument(
+        "--seed-offset", type=int, default=0, help="add this to every scenario's seed"
+    )
     args = parser.parse_args()
     models = [name.strip() for name in args.models.split(",") if name.strip()]
     unknown = [model for model in models if model not in MODELS]
@@ -78,9 +86,16 @@ def main() -> None:
     console = Console(width=120)
     scenarios = suite(args.quick)
     started = time.perf_counter()
+    suffix = f"-seed+{args.seed_offset}" if args.seed_offset else ""
+    cache = args.out / f"scenarios{suffix}"
     with ProcessPoolExecutor(WORKERS) as pool:
         bundles = list(
-            pool.map(cached_bundle, scenarios, [args.out / "scenarios"] * len(scenarios))
+            pool.map(
+                cached_bundle,
+                scenarios,
+                [cache] * len(scenarios),
+                [args.seed_offset] * len(scenarios),
+            )
         )
         console.print(
             f"{len(bundles)} scenarios simulated or cached in {time.perf_counter() - started:.0f} s"
@@ -94,11 +109,13 @@ def main() -> None:
         "match_radius_m": MATCH_RADIUS_M,
         "models": models,
         "quick": args.quick,
+        "seed_offset": args.seed_offset,
         "table": table,
         "scenarios": [asdict(entry) for entry in scores],
     }
-    (args.out / "accuracy.json").write_text(json.dumps(document, indent=2) + "\n")
-    console.print(f"wrote {args.out / 'accuracy.json'} ({time.perf_counter() - started:.0f} s)")
+    written = args.out / f"accuracy{suffix}.json"
+    written.write_text(json.dumps(document, indent=2) + "\n")
+    console.print(f"wrote {written} ({time.perf_counter() - started:.0f} s)")
 
 
 def suite(quick: bool) -> list[Path]:
@@ -115,10 +132,15 @@ def suite(quick: bool) -> list[Path]:
     return sorted(path for _, path in chosen.values())
 
 
-def cached_bundle(path: Path, cache: Path) -> Path:
-    """Simulate a scenario into cache/<name>/ unless the bundle there has the same key."""
+def cached_bundle(path: Path, cache: Path, seed_offset: int = 0) -> Path:
+    """Simulate a scenario into cache/<name>/ unless the bundle there has the same key.
+
+    With a `seed_offset`, the scenario is simulated with its seed plus the offset.
+    """
     scenario = load_scenario(path)
-    key = scenario_key(path)
+    if seed_offset:
+        scenario = scenario.model_copy(update={"seed": scenario.seed + seed_offset})
+    key = f"{scenario_key(path)}+{seed_offset}" if seed_offset else scenario_key(path)
     directory = cache / scenario.name
     key_file = directory / KEY_FILE
     if key_file.is_file() and key_file.read_text().strip() == key:
