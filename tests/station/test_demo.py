@@ -9,9 +9,14 @@ from pathlib import Path
 from typing import Any
 
 import httpx
-from station_harness import EARSHOT, free_port
+from station_harness import EARSHOT, free_port, running_station
 
-from earshot.station.demo_robot import VICTIMS
+from earshot.fusion.candidates import find_regions
+from earshot.fusion.fuse import Fusion
+from earshot.params import Parameters
+from earshot.replay import mission_grid
+from earshot.station.demo_robot import DEMO_SEED, VICTIMS, DemoRobot, arena
+from earshot.store import Store
 
 SPEED = 40.0
 
@@ -69,8 +74,10 @@ def test_live_demo_finds_victims(tmp_path: Path) -> None:
             session = client.get("/api/sessions").json()["sessions"][0]
             assert client.get(f"/api/sessions/{session['id']}/map").status_code == 200
         assert f"open http://127.0.0.1:{port}/" in log.read_text()
-        # The knocking and the voice are found; the whistle (narrow band) mostly is not.
-        assert {"knocking", "voice"} <= set(near), (found, near)
+        # Two of the three victims are found within 0.5 m (the knocking always; the voice's
+        # crossing or the whistle's, which explaining away decides between).
+        assert "knocking" in near, (found, near)
+        assert len(near) >= 2, (found, near)
     finally:
         process.send_signal(signal.SIGINT)
         try:
@@ -78,3 +85,37 @@ def test_live_demo_finds_victims(tmp_path: Path) -> None:
         except subprocess.TimeoutExpired:
             os.kill(process.pid, signal.SIGKILL)
             process.wait()
+
+
+def test_the_live_candidates_are_the_replays_of_the_stored_measurements(tmp_path: Path) -> None:
+    """Fusion is a function of the measurements: the station's candidates, after the demo
+    robot's whole route, are what fusing its stored measurements again finds, ghosts
+    explained away the same way."""
+    with running_station(tmp_path) as station:
+        robot = DemoRobot(station.url, speed=1000.0)
+        robot.drive(DEMO_SEED)
+        assert robot.session_id is not None
+        with station.client() as client:
+            deadline = time.monotonic() + 20.0
+            while True:
+                state = client.get(f"/api/sessions/{robot.session_id}").json()["fusion"]
+                if state["fused_generation"] == state["parameters_generation"]:
+                    victims = client.get(f"/api/sessions/{robot.session_id}/victims").json()
+                    break
+                assert time.monotonic() < deadline, state
+                time.sleep(0.2)
+        stored = Store.open(station.db)
+        try:
+            measurements = stored.measurements(robot.session_id)
+        finally:
+            stored.close()
+    params = Parameters()
+    fusion = Fusion(mission_grid(measurements, params, arena()), params)
+    fusion.add_all(measurements)
+    regions = find_regions(fusion.layers, params, fusion.source_looks())
+    live = sorted((v["x_m"], v["y_m"]) for v in victims["victims"])
+    again = sorted((round(r.x_m, 4), round(r.y_m, 4)) for r in regions)
+    assert len(live) == len(again)
+    assert len(again) >= 2
+    for (x_live, y_live), (x_again, y_again) in zip(live, again, strict=True):
+        assert math.hypot(x_live - x_again, y_live - y_again) < 1e-3

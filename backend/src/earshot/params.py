@@ -137,6 +137,7 @@ class Parameters(BaseModel):
     )
     ego_poses_min: int = Field(
         3,
+        title="Ego-noise poses",
         ge=2,
         le=1000,
         description="Ego-noise: poses a lag must recur in (robot frame, unexplained by any place).",
@@ -144,6 +145,7 @@ class Parameters(BaseModel):
     )
     ego_share_min: float = Field(
         0.5,
+        title="Ego-noise share",
         ge=0.0,
         le=1.0,
         description="Ego-noise: share of the robot's recent poses a recurring lag must be in.",
@@ -151,6 +153,7 @@ class Parameters(BaseModel):
     )
     ego_lag_tolerance_samples: float = Field(
         1.0,
+        title="Ego-noise lag tolerance",
         gt=0.0,
         le=5.0,
         description="Ego-noise: how far apart two poses' lags may be and still be the same.",

@@ -46,7 +46,15 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
   {
     title: 'Detection',
     live: true,
-    names: ['energy_threshold_dbfs', 'peak_significance_min', 'secondary_peak_ratio_min', 'max_sources'],
+    names: [
+      'energy_threshold_dbfs',
+      'peak_significance_min',
+      'secondary_peak_ratio_min',
+      'max_sources',
+      'ego_poses_min',
+      'ego_share_min',
+      'ego_lag_tolerance_samples',
+    ],
   },
   {
     title: 'Sensor model',

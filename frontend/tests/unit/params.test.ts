@@ -16,6 +16,7 @@ describe('parameterFields', () => {
     expect(field('energy_threshold_dbfs')).toMatchObject({ unit: 'dBFS', minimum: -160, maximum: 0, default: -60, kind: 'number' });
     expect(field('sensor_model')).toMatchObject({ kind: 'choice', choices: ['paper', 'log-odds', 'soft'] });
     expect(field('touch_min')).toMatchObject({ kind: 'integer', group: 'Candidates' });
+    expect(fields.filter((f) => f.group === 'Other')).toEqual([]);
     expect(field('require_triangulation')).toMatchObject({ kind: 'switch', default: true });
   });
 

@@ -555,7 +555,9 @@ class LiveSession:
             self._refresh_locked()
 
     def _refresh_locked(self) -> None:
-        self._candidates.regions = find_regions(self._view.layers, self._fused_params)
+        self._candidates.regions = find_regions(
+            self._view.layers, self._fused_params, self._view.source_looks()
+        )
         self._candidates.dirty = False
         self._candidates.refreshed_at = time.monotonic()
         self._place()

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 import numpy.typing as npt
@@ -20,6 +20,7 @@ from pydantic import BaseModel
 from earshot.fusion.candidates import candidate_cells
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
+from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters
 from earshot.station.frames import Planes, grid_planes
 
@@ -34,6 +35,8 @@ class MapView:
         self.params = params
         self.layers = Layers(fusion.layers.geometry)
         copy_window(fusion.layers, self.layers, whole(fusion.layers.geometry))
+        self.source_looks: Callable[[], list[Measurement]] = fusion.source_looks
+        """The looks of the map the view shows (the pending pose's too), for explaining away."""
         self.pending = self._apply_pending(fusion)
         self.candidate = candidate_cells(self.layers, params)
         everything = whole(self.layers.geometry)
@@ -101,7 +104,9 @@ class MapView:
         for value in vars(fusion).values():
             _share_frozen(value, memo, depth=2)
         scratch = copy.deepcopy(fusion, memo)
-        return scratch.flush()
+        changed = scratch.flush()
+        self.source_looks = scratch.source_looks
+        return changed
 
 
 def _share_frozen(value: object, memo: dict[int, object], depth: int) -> None:
