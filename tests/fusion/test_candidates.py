@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -7,6 +8,7 @@ from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.candidates import (
     CandidateTracker,
     Region,
+    crossing,
     explain_away,
     find_regions,
     hearing,
@@ -14,6 +16,7 @@ from earshot.fusion.candidates import (
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
+from earshot.fusion.sensor_models import zone_half_width_rad, zone_residuals
 from earshot.params import Parameters
 
 GRID = GridGeometry.spanning(-1.0, -1.0, 7.0, 7.0, 0.05)
@@ -155,3 +158,68 @@ def test_explaining_away_keeps_the_region_most_bearings_cross_first() -> None:
     regions = [Region(*ghost, spread, 0.1, 0.9, 40), Region(*source, spread, 0.1, 0.6, 40)]
     kept = explain_away(regions, looks, params)
     assert [(r.x_m, r.y_m) for r in kept] == [source]
+
+
+def test_of_rivals_heard_from_the_same_poses_the_best_crossed_is_kept() -> None:
+    # A source and a more confident region 0.2 m beside it, both inside the zones of
+    # the bearings that A and B hear (exactly through the source); C hears two peaks,
+    # one through each. Both are heard from the same three poses and share A's and
+    # B's bearings: rival explanations of one hearing. The source, on all three of its
+    # bearings, is kept; the other, grazed by two of them, keeps only C's second peak.
+    params = Parameters()
+    source, rival = (3.0, 3.0), (3.15, 3.15)
+    looks = [
+        reading((3.0, 0.0, facing((3.0, 0.0), source)), [source], 0.0),
+        reading((0.0, 3.0, facing((0.0, 3.0), source)), [source], 1.0),
+        reading((6.0, 0.0, facing((6.0, 0.0), source)), [source, (3.6, 3.6)], 2.0),
+    ]
+    # C's second peak points through the rival (and on, to (3.6, 3.6)).
+    pair = looks[2].pair
+    cx, cy = pair.center_m
+    to_rival = pair.lag_samples_of_direction(math.atan2(rival[1] - cy, rival[0] - cx))
+    looks[2] = dataclasses.replace(
+        looks[2], peak_lags_samples=(looks[2].peak_lags_samples[0], to_rival)
+    )
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    regions = [Region(*rival, spread, 0.1, 0.9, 40), Region(*source, spread, 0.1, 0.6, 40)]
+    residuals = [zone_residuals(look, *rival, params) for look in looks]
+    assert all(len(r) >= 1 for r in residuals)  # the rival is heard from all three poses
+    assert 0.5 < residuals[0][0] < 1.0  # A's bearing grazes it
+    assert 0.5 < residuals[1][0] < 1.0  # and so does B's
+    kept = explain_away(regions, looks, params)
+    assert [(r.x_m, r.y_m) for r in kept] == [source]
+
+
+def test_regions_heard_from_other_poses_are_no_rivals() -> None:
+    # The same two regions, but the rival heard from a fourth pose too (D, 1.5 m off
+    # across the line between them, through the rival only):
+    # it explains more poses, so it is kept first, as the consensus order has it.
+    params = Parameters()
+    source, rival = (3.0, 3.0), (3.15, 3.15)
+    looks = [
+        reading((3.0, 0.0, facing((3.0, 0.0), source)), [source], 0.0),
+        reading((0.0, 3.0, facing((0.0, 3.0), source)), [source], 1.0),
+        reading((6.0, 0.0, facing((6.0, 0.0), source)), [source], 2.0),
+        reading((2.09, 4.21, facing((2.09, 4.21), rival)), [rival], 3.0),
+    ]
+    assert zone_residuals(looks[2], *rival, params)  # C's bearing holds both
+    assert not zone_residuals(looks[3], *source, params)  # D's holds the rival only
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    regions = [Region(*rival, spread, 0.1, 0.9, 40), Region(*source, spread, 0.1, 0.6, 40)]
+    kept = explain_away(regions, looks, params)
+    assert [(r.x_m, r.y_m) for r in kept] == [rival]
+
+
+def test_zone_residuals_are_the_angle_off_the_bearing_in_zone_half_widths() -> None:
+    params = Parameters()
+    pose = (0.0, 0.0, 0.0)  # facing +x: a source on the x axis is at the broadside
+    look = reading(pose, [(3.0, 0.0)], 0.0)
+    half = zone_half_width_rad(look.pair, 0.0, params)
+    assert zone_residuals(look, 3.0, 0.0, params) == {0: pytest.approx(0.0, abs=1e-9)}
+    off = 0.5 * half
+    (residual,) = zone_residuals(look, 3.0 * math.cos(off), 3.0 * math.sin(off), params).values()
+    assert residual == pytest.approx(0.5, abs=1e-6)
+    outside = 1.1 * half
+    assert zone_residuals(look, 3.0 * math.cos(outside), 3.0 * math.sin(outside), params) == {}
+    assert zone_residuals(look, 9.0, 0.0, params) == {}  # beyond the reliable range
+    assert crossing({(0, 0): 0.0, (0, 1): 0.5, (1, 0): 1.0}, {(0, 0), (0, 1), (1, 0)}) == 1.0

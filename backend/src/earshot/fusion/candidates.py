@@ -18,7 +18,7 @@ import scipy.ndimage
 from earshot.fusion.footprint import lag_table
 from earshot.fusion.grid import Layers
 from earshot.fusion.measurement import Measurement
-from earshot.fusion.sensor_models import SENSOR_MODELS, detected_sectors, zone_holds
+from earshot.fusion.sensor_models import SENSOR_MODELS, detected_sectors, zone_residuals
 from earshot.params import Parameters
 
 EIGHT_NEIGHBOURS = np.ones((3, 3), dtype=bool)
@@ -101,6 +101,10 @@ def find_regions(
     return explain_away(regions, looks, params)
 
 
+Bearing = tuple[int, int]
+"""A look's peak: (look index, peak index)."""
+
+
 def explain_away(
     regions: list[Region], looks: list[Measurement], params: Parameters
 ) -> list[Region]:
@@ -110,31 +114,63 @@ def explain_away(
     too. Each bearing (a look's peak) explains at most one source. Greedily, as a
     consensus search does, the region crossed by the most poses' unspent bearings is
     kept first (the more confident of a tie), and spends them; a region needs
-    `hits_min` such poses. The result keeps the regions' order (most confident first).
+    `hits_min` such poses. Regions heard from the same poses that share `hits_min` of
+    those bearings are rival explanations of one hearing (they differ in which of a
+    pose's peaks they take, or in where along the shared bearings they lie): of them
+    the one the bearings cross best is kept (see `crossing`). The result keeps the
+    regions' order (most confident first).
     """
-    supports = [
+    residuals = [
         {
-            (look, peak)
+            (look, peak): residual
             for look, measurement in enumerate(looks)
-            for peak in zone_holds(measurement, region.x_m, region.y_m, params)
+            for peak, residual in zone_residuals(
+                measurement, region.x_m, region.y_m, params
+            ).items()
         }
         for region in regions
     ]
-    spent: set[tuple[int, int]] = set()
+    spent: set[Bearing] = set()
     kept: list[int] = []
     remaining = list(range(len(regions)))
 
-    def poses(index: int) -> int:
-        return len({look for look, _ in supports[index] - spent})
+    def unspent(index: int) -> set[Bearing]:
+        return set(residuals[index]) - spent
+
+    def poses(bearings: set[Bearing]) -> frozenset[int]:
+        return frozenset(look for look, _ in bearings)
 
     while remaining:
-        best = max(remaining, key=lambda index: (poses(index), regions[index].confidence))
-        if poses(best) < params.hits_min:
+        best = max(
+            remaining, key=lambda index: (len(poses(unspent(index))), regions[index].confidence)
+        )
+        claimed = unspent(best)
+        heard = poses(claimed)
+        if len(heard) < params.hits_min:
             break
+        rivals = [
+            index
+            for index in remaining
+            if poses(unspent(index)) == heard and len(unspent(index) & claimed) >= params.hits_min
+        ]
+        best = max(rivals, key=lambda index: crossing(residuals[index], unspent(index)))
         kept.append(best)
-        spent |= supports[best]
+        spent |= set(residuals[best])
         remaining.remove(best)
     return [regions[index] for index in sorted(kept)]
+
+
+def crossing(residuals: dict[Bearing, float], bearings: set[Bearing]) -> float:
+    """How well bearings cross a place: per pose its best bearing's 1 − residual², summed.
+
+    A residual is the angle off the bearing in units of its zone's half width (see
+    `sensor_models.zone_residuals`): 1 on the bearing, 0 at the zone's edge, where a
+    bearing only grazes the place.
+    """
+    best: dict[int, float] = {}
+    for look, peak in bearings:
+        best[look] = max(best.get(look, 0.0), 1.0 - residuals[(look, peak)] ** 2)
+    return sum(best.values())
 
 
 def suppress_neighbours(regions: list[Region], radius_m: float) -> list[Region]:

@@ -128,20 +128,32 @@ def zone_half_width_rad(geometry: PairGeometry, theta_rad: float, params: Parame
 
 def zone_holds(measurement: Measurement, x_m: float, y_m: float, params: Parameters) -> list[int]:
     """Which of the reading's in-focus peaks have a centred zone holding the point."""
+    return list(zone_residuals(measurement, x_m, y_m, params))
+
+
+def zone_residuals(
+    measurement: Measurement, x_m: float, y_m: float, params: Parameters
+) -> dict[int, float]:
+    """How far off each in-focus peak whose centred zone holds the point its bearing is.
+
+    Per peak index, the angle between the point and the peak's bearing in units of the
+    zone's half width: 0 on the bearing, 1 at the zone's edge.
+    """
     pair = measurement.pair
     cx, cy = pair.center_m
     if math.hypot(x_m - cx, y_m - cy) > params.reliable_range_m:
-        return []
+        return {}
     theta_point = pair.angle_from_broadside_rad(
         pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
     )
-    holding = []
+    holding = {}
     for index, lag in enumerate(measurement.peak_lags_samples):
         theta = pair.angle_from_broadside_rad(lag)
-        if in_focus(theta, params.focus_half_angle_rad) and abs(
-            theta_point - theta
-        ) <= zone_half_width_rad(pair, theta, params):
-            holding.append(index)
+        if not in_focus(theta, params.focus_half_angle_rad):
+            continue
+        residual = abs(theta_point - theta) / zone_half_width_rad(pair, theta, params)
+        if residual <= 1.0:
+            holding[index] = residual
     return holding
 
 
