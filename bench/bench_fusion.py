@@ -23,6 +23,7 @@ from rich.console import Console
 from rich.table import Table
 
 from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import evidence_peaks
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
@@ -32,29 +33,60 @@ GRID = GridGeometry(0.0, 0.0, 0.05, 800, 800)
 RANGE_M = 5.0
 
 
-def mission(count: int, readings_per_pose: int, seed: int = 1) -> list[Measurement]:
-    """A robot wandering the 40 m grid, hearing a source at a random lag now and then."""
+def mission(
+    count: int, readings_per_pose: int, seed: int = 1, held: bool = True
+) -> list[Measurement]:
+    """A robot wandering the 40 m grid, hearing a source now and then.
+
+    With `held`, every reading is what a pair would hear: a source in a random
+    direction puts a lobe at its lag into the evidence of the 60 % of windows that hear
+    it, and the peaks the window claims are the ones `evidence_peaks` finds there; the
+    other windows are quiet (below T), so every pose changes the map. Without it, the
+    old synthetic windows: noise evidence claiming a peak at a random lag, all loud, so
+    the pose's mean (the log-odds and soft models' look) mostly holds nothing and the
+    pose changes nothing.
+    """
     rng = np.random.default_rng(seed)
     measurements = []
     pose_count = math.ceil(count / readings_per_pose)
     xs, ys = rng.uniform(6.0, 34.0, pose_count), rng.uniform(6.0, 34.0, pose_count)
     axes = rng.uniform(-math.pi, math.pi, pose_count)
+    directions = rng.uniform(-math.pi, math.pi, pose_count)
+    params = Parameters()
     for i in range(count):
         p = i // readings_per_pose
         pair = PairGeometry(0.2, float(axes[p]), (float(xs[p]), float(ys[p])), 48000.0, 343.0)
         detected = rng.random() < 0.6
         evidence = rng.normal(0.0, 0.05, 57).astype(np.float32)
-        lag = float(rng.uniform(-20, 20))
+        if not held:
+            lag = float(rng.uniform(-20, 20))
+            peaks: tuple[tuple[float, float], ...] = ((lag, 0.5),) if detected else ()
+            energy = -30.0
+        elif detected:
+            source_lag = pair.lag_samples_of_direction(float(directions[p]))
+            lags = np.arange(-28, 29)
+            evidence += (0.6 * np.exp(-(((lags - source_lag) / 1.5) ** 2))).astype(np.float32)
+            peaks = evidence_peaks(
+                evidence,
+                0.05,
+                pair.max_lag_samples,
+                params.peak_significance_min,
+                params.max_sources,
+                params.secondary_peak_ratio_min,
+            )
+            energy = -30.0
+        else:
+            peaks, energy = (), -70.0
         measurements.append(
             Measurement(
                 robot="r1",
                 t_s=0.25 * i,
                 pair=pair,
-                energy_dbfs=-30.0,
+                energy_dbfs=energy,
                 evidence=evidence,
                 noise_deviation=0.05,
-                peak_lags_samples=(lag,) if detected else (),
-                peak_scores=(0.5,) if detected else (),
+                peak_lags_samples=tuple(lag for lag, _ in peaks),
+                peak_scores=tuple(score for _, score in peaks),
             )
         )
     return measurements
@@ -95,15 +127,17 @@ def main() -> None:
     """Run the fusion benchmark and print its table."""
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer measurements")
+    parser.add_argument(
+        "--models", default="paper,log-odds,soft", help="comma-separated sensor models"
+    )
     args = parser.parse_args()
     console = Console()
     rate_count = 4_000 if args.quick else 20_000
     refuse_count = 20_000 if args.quick else 100_000
-    stop_and_listen = mission(refuse_count, 8)
-    moving = mission(rate_count // 4, 1, seed=2)
     table = Table(title=f"fusion into {GRID.width}×{GRID.height} cells of 5 cm, D = {RANGE_M:g} m")
     for column in (
         "model",
+        "windows",
         "stop & listen /s",
         "moving /s",
         f"re-fuse {refuse_count:,} s",
@@ -111,24 +145,32 @@ def main() -> None:
         "moving: share of bound",
     ):
         table.add_column(column, justify="right")
-    floor_s = memory_floor_s(len(moving))
-    for model in ("paper", "log-odds", "soft"):
-        params = Parameters(sensor_model=model, reliable_range_m=RANGE_M)  # type: ignore[arg-type]
-        fuse_seconds(stop_and_listen[:800], params)  # warm the footprint caches' code paths
-        stop_rate = rate_count / fuse_seconds(stop_and_listen[:rate_count], params)
-        moving_s = fuse_seconds(moving, params)
-        refuse_s = fuse_seconds(stop_and_listen, params)
-        table.add_row(
-            model,
-            f"{stop_rate:,.0f}",
-            f"{len(moving) / moving_s:,.0f}",
-            f"{refuse_s:.2f}",
-            f"{len(moving) / floor_s:,.0f}",
-            f"{floor_s / moving_s:.2f}",
-        )
+    floor_s = memory_floor_s(rate_count // 4)
+    for held in (True, False):
+        stop_and_listen = mission(refuse_count, 8, held=held)
+        moving = mission(rate_count // 4, 1, seed=2, held=held)
+        for model in args.models.split(","):
+            params = Parameters(sensor_model=model, reliable_range_m=RANGE_M)  # type: ignore[arg-type]
+            fuse_seconds(stop_and_listen[:800], params)  # warm the footprint caches' code paths
+            stop_rate = rate_count / fuse_seconds(stop_and_listen[:rate_count], params)
+            moving_s = fuse_seconds(moving, params)
+            refuse_s = fuse_seconds(stop_and_listen, params)
+            table.add_row(
+                model,
+                "peaks held" if held else "peaks claimed (old)",
+                f"{stop_rate:,.0f}",
+                f"{len(moving) / moving_s:,.0f}",
+                f"{refuse_s:.2f}",
+                f"{len(moving) / floor_s:,.0f}",
+                f"{floor_s / moving_s:.2f}",
+            )
     console.print(table)
     console.print(
         "aims: 20,000 measurements/s on one core; a 100,000-measurement re-fuse under 2 s"
+    )
+    console.print(
+        "peaks held: windows whose evidence holds the peaks they claim (every pose changes"
+        " the map); peaks claimed (old): noise evidence claiming random peaks"
     )
 
 
