@@ -47,7 +47,8 @@ class LagTable:
     `RANGE_BINS` holds the cells beyond the reliable range (and the pair's own cell),
     which no reading covers. Per entry: `lag_samples` (bin centre), `sector` (merged
     sector index), `covered` (inside the focus area and the range), `angle_rad` from
-    the broadside, and `inverse_range_per_m` (of the range bin's centre; 0 beyond D).
+    the broadside, and `inverse_range_per_m` (of the range bin's centre; 0 beyond D);
+    `covered_count` is `covered` as the touch count's increment.
     """
 
     geometry: PairGeometry
@@ -58,6 +59,7 @@ class LagTable:
     world_sectors: int
     angle_rad: npt.NDArray[np.float64]
     inverse_range_per_m: npt.NDArray[np.float64]
+    covered_count: npt.NDArray[np.uint16]
 
 
 def lag_table(
@@ -107,6 +109,7 @@ def _lag_table(
         world_sectors,
         np.arcsin(canonical.sine_of_lag(lag_samples)),
         np.nan_to_num(1.0 / ranges, nan=0.0),
+        covered.astype(np.uint16),
     )
 
 
@@ -159,12 +162,20 @@ def _relative_footprint(
 ) -> tuple[IntArray, npt.NDArray[np.int16]]:
     """Entries and world sector IDs of the square around a pair at a cell's centre."""
     direction_step, range_bin = _offsets(cell_m, range_m)
-    fine_bin = np.take(
-        _fine_bin_of_turn(max_lag_samples), direction_step + (AXIS_STEPS - axis_steps)
-    )
-    entry = fine_bin * np.int32(RANGE_BINS + 1) + range_bin
+    # The turn table holds two turns: the slice from the axis is one turn, read in
+    # place, and already holds the entry's fine-lag part.
+    turn = _entry_of_turn(max_lag_samples)[AXIS_STEPS - axis_steps : 2 * AXIS_STEPS - axis_steps]
+    entry = np.take(turn, direction_step, mode="clip")
+    np.add(entry, range_bin, out=entry)
     entry.setflags(write=False)
     return entry, _world_sectors(cell_m, range_m, world_sectors)
+
+
+@lru_cache(maxsize=16)
+def _entry_of_turn(max_lag_samples: float) -> IntArray:
+    """`_fine_bin_of_turn` times the range bins per fine bin: an entry at range bin 0."""
+    entry: IntArray = _fine_bin_of_turn(max_lag_samples) * np.int32(RANGE_BINS + 1)
+    return entry
 
 
 @lru_cache(maxsize=16)

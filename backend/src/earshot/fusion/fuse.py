@@ -72,6 +72,7 @@ class Fusion:
         self._gap = params.triangulation_sector_gap
         self._group: _PoseGroup | None = None
         self.ego_noise = EgoNoiseTracker(params)
+        self._buffers: dict[tuple[int, ...], npt.NDArray[np.float32]] = {}
         self.looks: list[Measurement] = []
         """The readings that put a source on the map (pose readings for pose models)."""
 
@@ -145,27 +146,45 @@ class Fusion:
         rect = group.footprint.rect
         window = (slice(rect.row0, rect.row1), slice(rect.col0, rect.col1))
         entry = group.footprint.entry
-        value = self.layers.value[window]
+        layers = self.layers
+        # Look-ups into scratch buffers (mode="clip": every entry is in the table, and
+        # numpy buffers `out` with the default mode).
+        scratch = np.take(group.total, entry, out=self._scratch(entry.shape), mode="clip")
+        value = layers.value[window]
+        np.add(scratch, value, out=scratch)
         if group.readings == 1:
             # One clamped addition: the bounds are the model's own.
-            np.add(value, np.take(group.total, entry), out=value)
-            np.clip(value, self._low, self._high, out=value)
+            np.clip(scratch, self._low, self._high, out=value)
         else:
-            np.add(value, np.take(group.total, entry), out=value)
-            np.maximum(value, np.take(group.low, entry), out=value)
-            np.minimum(value, np.take(group.high, entry), out=value)
-        self.layers.touches[window] += np.take(group.table.covered, entry).astype(np.uint16)
-        incremented = np.take(group.hit, entry)
-        stored = self.layers.sector_id[window]
-        world_sector = group.footprint.world_sector
-        self.layers.triangulated[window] |= (
-            incremented
-            & (stored != NO_SECTOR)
-            & (_sector_distance(stored, world_sector, group.table.world_sectors) >= self._gap)
+            np.maximum(scratch, np.take(group.low, entry, mode="clip"), out=scratch)
+            np.minimum(scratch, np.take(group.high, entry, mode="clip"), out=value)
+        touches = layers.touches[window]
+        np.add(touches, np.take(group.table.covered_count, entry, mode="clip"), out=touches)
+        if not group.hit.any():
+            return rect  # no increment: sector IDs, flags and hit counts stay
+        # The incremented cells are the zone's few: the other layers change only there,
+        # through their flat indices.
+        within = np.flatnonzero(np.take(group.hit, entry, mode="clip"))
+        width = rect.col1 - rect.col0
+        rows, cols = np.divmod(within, width)
+        cells = (rows + rect.row0) * self.layers.geometry.width + (cols + rect.col0)
+        sector_id = layers.sector_id.reshape(-1)
+        stored = sector_id[cells]
+        world_sector = group.footprint.world_sector[rows, cols]
+        crossed = (stored != NO_SECTOR) & (
+            _sector_distance(stored, world_sector, group.table.world_sectors) >= self._gap
         )
-        np.copyto(stored, world_sector, where=incremented)
-        self.layers.hits[window] += incremented
+        layers.triangulated.reshape(-1)[cells[crossed]] = True
+        sector_id[cells] = world_sector
+        layers.hits.reshape(-1)[cells] += 1
         return rect
+
+    def _scratch(self, shape: tuple[int, ...]) -> npt.NDArray[np.float32]:
+        """A float32 buffer of the footprint's shape, reused from pose to pose."""
+        buffer = self._buffers.get(shape)
+        if buffer is None:
+            buffer = self._buffers[shape] = np.empty(shape, dtype=np.float32)
+        return buffer
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
         entries = table.covered.size
