@@ -32,6 +32,11 @@ from earshot.params import Parameters
 
 GroupKey = tuple[str, int, int, int, float, float, float]
 
+_ENTRY = np.dtype([("total", "<f4"), ("covered", "<u2"), ("hit", "?"), ("pad", "u1")])
+"""What flushing a pose looks up per cell: value change, touch increment, hit flag."""
+
+_NO_BOUNDS = np.zeros(0, dtype=np.float32)
+
 
 @dataclass
 class _PoseGroup:
@@ -41,10 +46,11 @@ class _PoseGroup:
     footprint: Footprint
     table: LagTable
     total: npt.NDArray[np.float32]
-    low: npt.NDArray[np.float32]
-    high: npt.NDArray[np.float32]
     hit: npt.NDArray[np.bool_]
     readings: int = 0
+    low: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_BOUNDS)
+    """Made at the second reading: one reading's bounds are the model's own."""
+    high: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_BOUNDS)
     pending: list[Measurement] = field(default_factory=list)
 
 
@@ -72,7 +78,8 @@ class Fusion:
         self._gap = params.triangulation_sector_gap
         self._group: _PoseGroup | None = None
         self.ego_noise = EgoNoiseTracker(params)
-        self._buffers: dict[tuple[int, ...], npt.NDArray[np.float32]] = {}
+        self._buffers: dict[tuple[int, ...], npt.NDArray[np.void]] = {}
+        self._entry_tables: dict[int, npt.NDArray[np.void]] = {}
         self.looks: list[Measurement] = []
         """The readings that put a source on the map (pose readings for pose models)."""
 
@@ -103,9 +110,14 @@ class Fusion:
             self.counts.ignored += 1
             return
         group = self._group
+        if group.readings == 1:
+            # A second reading: the bounds of the first, composed with the model's.
+            group.low = np.clip(self._low + group.total, self._low, self._high)
+            group.high = np.clip(self._high + group.total, self._low, self._high)
         group.total += change.delta
-        np.clip(group.low + change.delta, self._low, self._high, out=group.low)
-        np.clip(group.high + change.delta, self._low, self._high, out=group.high)
+        if group.readings >= 1:
+            np.clip(group.low + change.delta, self._low, self._high, out=group.low)
+            np.clip(group.high + change.delta, self._low, self._high, out=group.high)
         group.hit |= change.hit
         group.readings += 1
         if measurement.detected and change.hit.any():
@@ -147,24 +159,27 @@ class Fusion:
         window = (slice(rect.row0, rect.row1), slice(rect.col0, rect.col1))
         entry = group.footprint.entry
         layers = self.layers
-        # Look-ups into scratch buffers (mode="clip": every entry is in the table, and
-        # numpy buffers `out` with the default mode).
-        scratch = np.take(group.total, entry, out=self._scratch(entry.shape), mode="clip")
+        # One look-up per cell fetches the value change, the touch increment and the hit
+        # flag at once, into a reused buffer (mode="clip": every entry is in the table,
+        # and numpy buffers `out` with the default mode).
+        table = self._entry_table(group)
+        looked = np.take(table, entry, out=self._scratch(entry.shape), mode="clip")
+        total = looked["total"]
         value = layers.value[window]
-        np.add(scratch, value, out=scratch)
+        np.add(total, value, out=total)
         if group.readings == 1:
             # One clamped addition: the bounds are the model's own.
-            np.clip(scratch, self._low, self._high, out=value)
+            np.clip(total, self._low, self._high, out=value)
         else:
-            np.maximum(scratch, np.take(group.low, entry, mode="clip"), out=scratch)
-            np.minimum(scratch, np.take(group.high, entry, mode="clip"), out=value)
+            np.maximum(total, np.take(group.low, entry, mode="clip"), out=total)
+            np.minimum(total, np.take(group.high, entry, mode="clip"), out=value)
         touches = layers.touches[window]
-        np.add(touches, np.take(group.table.covered_count, entry, mode="clip"), out=touches)
+        np.add(touches, looked["covered"], out=touches)
         if not group.hit.any():
             return rect  # no increment: sector IDs, flags and hit counts stay
         # The incremented cells are the zone's few: the other layers change only there,
         # through their flat indices.
-        within = np.flatnonzero(np.take(group.hit, entry, mode="clip"))
+        within = np.flatnonzero(looked["hit"])
         width = rect.col1 - rect.col0
         rows, cols = np.divmod(within, width)
         cells = (rows + rect.row0) * self.layers.geometry.width + (cols + rect.col0)
@@ -179,11 +194,21 @@ class Fusion:
         layers.hits.reshape(-1)[cells] += 1
         return rect
 
-    def _scratch(self, shape: tuple[int, ...]) -> npt.NDArray[np.float32]:
-        """A float32 buffer of the footprint's shape, reused from pose to pose."""
+    def _entry_table(self, group: _PoseGroup) -> npt.NDArray[np.void]:
+        """Per table entry: the pose's value change, touch increment and hit flag."""
+        table = self._entry_tables.get(group.total.size)
+        if table is None:
+            table = self._entry_tables[group.total.size] = np.empty(group.total.size, _ENTRY)
+        table["total"] = group.total
+        table["covered"] = group.table.covered
+        table["hit"] = group.hit
+        return table
+
+    def _scratch(self, shape: tuple[int, ...]) -> npt.NDArray[np.void]:
+        """A buffer of the footprint's shape for its cells' entries, reused from pose to pose."""
         buffer = self._buffers.get(shape)
         if buffer is None:
-            buffer = self._buffers[shape] = np.empty(shape, dtype=np.float32)
+            buffer = self._buffers[shape] = np.empty(shape, _ENTRY)
         return buffer
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
@@ -195,8 +220,6 @@ class Fusion:
             ),
             table=table,
             total=np.zeros(entries, dtype=np.float32),
-            low=np.full(entries, self._low, dtype=np.float32),
-            high=np.full(entries, self._high, dtype=np.float32),
             hit=np.zeros(entries, dtype=bool),
         )
 

@@ -164,7 +164,8 @@ def _zone_change(
         hit = covered & zone(measurement, table, params)
     else:
         return None
-    delta = np.where(hit, hit_delta, np.where(covered, miss_delta, 0.0)).astype(np.float32)
+    delta = np.where(covered, np.float32(miss_delta), np.float32(0.0))
+    np.copyto(delta, hit_delta, where=hit)
     return Change(delta, hit)
 
 
@@ -179,10 +180,28 @@ def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
     return weight
 
 
+_HIT_DELTAS: dict[int, tuple[LagTable, float, float, FloatArray]] = {}
+"""Log-odds hit changes per table (by identity) for the parameters they were made with."""
+
+
+def _log_odds_hit_delta(table: LagTable, params: Parameters) -> FloatArray:
+    """The hit change per entry: the hit log-odds, weakened with range; kept per table."""
+    cached = _HIT_DELTAS.get(id(table))
+    ref, probability = params.range_weight_ref_m, params.hit_probability
+    if cached is not None and cached[0] is table and cached[1:3] == (ref, probability):
+        return cached[3]
+    delta: FloatArray = logit(probability) * _range_weight(table, params)
+    delta.setflags(write=False)
+    if len(_HIT_DELTAS) >= 64:
+        _HIT_DELTAS.clear()
+    _HIT_DELTAS[id(table)] = (table, ref, probability, delta)
+    return delta
+
+
 def _log_odds_change(
     measurement: Measurement, table: LagTable, params: Parameters
 ) -> Change | None:
-    hit_delta = logit(params.hit_probability) * _range_weight(table, params)
+    hit_delta = _log_odds_hit_delta(table, params)
     miss_delta = logit(params.miss_probability)
     return _zone_change(measurement, table, params, centred_zone, hit_delta, miss_delta)
 
