@@ -16,6 +16,8 @@ readings.
 from __future__ import annotations
 
 import math
+import sys
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -156,19 +158,45 @@ def axis_step(axis_rad: float) -> int:
     return round(axis_rad / AXIS_STEP_RAD) % AXIS_STEPS
 
 
-@lru_cache(maxsize=512)
+RELATIVE_FOOTPRINTS = 512
+"""How many relative footprints (one per axis step and pair) are kept."""
+
+_RelativeKey = tuple[int, float, int, float, float]
+_relative: OrderedDict[_RelativeKey, tuple[IntArray, npt.NDArray[np.int16]]] = OrderedDict()
+
+
 def _relative_footprint(
     axis_steps: int, max_lag_samples: float, world_sectors: int, cell_m: float, range_m: float
 ) -> tuple[IntArray, npt.NDArray[np.int16]]:
-    """Entries and world sector IDs of the square around a pair at a cell's centre."""
+    """Entries and world sector IDs of the square around a pair at a cell's centre.
+
+    The last `RELATIVE_FOOTPRINTS` are kept, least recently used first out; an entry
+    array pushed out that nothing else holds any more is reused for the new one
+    (allocating and freeing arrays of this size costs as much as filling them).
+    """
+    key = (axis_steps, max_lag_samples, world_sectors, cell_m, range_m)
+    cached = _relative.get(key)
+    if cached is not None:
+        _relative.move_to_end(key)
+        return cached
     direction_step, range_bin = _offsets(cell_m, range_m)
+    out = None
+    if len(_relative) >= RELATIVE_FOOTPRINTS:
+        old = _relative.popitem(last=False)[1][0]
+        # Held by `old` and getrefcount's argument only: no footprint views it.
+        if old.shape == direction_step.shape and sys.getrefcount(old) == 2:
+            old.setflags(write=True)
+            out = old
+        del old
     # The turn table holds two turns: the slice from the axis is one turn, read in
     # place, and already holds the entry's fine-lag part.
     turn = _entry_of_turn(max_lag_samples)[AXIS_STEPS - axis_steps : 2 * AXIS_STEPS - axis_steps]
-    entry = np.take(turn, direction_step, mode="clip")
+    entry = np.take(turn, direction_step, out=out, mode="clip")
     np.add(entry, range_bin, out=entry)
     entry.setflags(write=False)
-    return entry, _world_sectors(cell_m, range_m, world_sectors)
+    result = entry, _world_sectors(cell_m, range_m, world_sectors)
+    _relative[key] = result
+    return result
 
 
 @lru_cache(maxsize=16)

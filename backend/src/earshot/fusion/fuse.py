@@ -180,12 +180,12 @@ class Fusion:
         # The incremented cells are the zone's few: the other layers change only there,
         # through their flat indices.
         within = np.flatnonzero(looked["hit"])
-        width = rect.col1 - rect.col0
-        rows, cols = np.divmod(within, width)
-        cells = (rows + rect.row0) * self.layers.geometry.width + (cols + rect.col0)
+        grid_width, width = self.layers.geometry.width, rect.col1 - rect.col0
+        cells = within + (within // width) * (grid_width - width)
+        cells += rect.row0 * grid_width + rect.col0
         sector_id = layers.sector_id.reshape(-1)
         stored = sector_id[cells]
-        world_sector = group.footprint.world_sector[rows, cols]
+        world_sector = group.footprint.world_sector.reshape(-1)[within]
         crossed = (stored != NO_SECTOR) & (
             _sector_distance(stored, world_sector, group.table.world_sectors) >= self._gap
         )
