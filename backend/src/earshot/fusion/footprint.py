@@ -217,14 +217,15 @@ def _fine_bin_of_turn(max_lag_samples: float) -> IntArray:
 
 
 @lru_cache(maxsize=8)
-def _offsets(cell_m: float, range_m: float) -> tuple[IntArray, IntArray]:
+def _offsets(cell_m: float, range_m: float) -> tuple[npt.NDArray[np.intp], IntArray]:
     """Direction (in axis steps) and range bin of every cell of the square around a cell.
 
     Rows are y (growing upwards) and columns x, as in the grid; cells beyond the range,
     and the centre cell itself, get range bin `RANGE_BINS`.
     """
     distance, direction = _distances_and_directions(cell_m, range_m)
-    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.int32)) % AXIS_STEPS
+    # As numpy's index type: the footprints' look-ups need not convert them.
+    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.intp)) % AXIS_STEPS
     range_bin = np.minimum((distance / range_m * RANGE_BINS).astype(np.int32), RANGE_BINS - 1)
     range_bin[(distance <= 0) | (distance > range_m)] = RANGE_BINS
     return direction_step, range_bin

@@ -85,16 +85,17 @@ class Fusion:
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
-        table = lag_table(
-            measurement.pair,
-            self.params.sector_width_rad,
-            self.params.focus_half_angle_rad,
-            self.params.reliable_range_m,
-        )
         key = _group_key(measurement, self.layers.geometry)
         changed = EMPTY_RECT
         if self._group is None or self._group.key != key:
             changed = self.flush()
+            # The key holds what the table depends on: the pose's readings share it.
+            table = lag_table(
+                measurement.pair,
+                self.params.sector_width_rad,
+                self.params.focus_half_angle_rad,
+                self.params.reliable_range_m,
+            )
             self._group = self._open_group(key, measurement, table)
         if self.model.pose_mean:
             self._group.pending.append(measurement)
