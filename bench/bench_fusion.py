@@ -4,7 +4,10 @@ Prints, per sensor model, the rate for a robot that stops and listens (8 reading
 pose, the usual mission) and for one that never stands still (every reading a new pose,
 the worst case), the time to re-fuse a 100 000-measurement mission from scratch (what a
 live parameter change costs), and the floor set by memory traffic: the same bytes the
-update of one pose touches, moved by bare numpy copies over the same footprint.
+update of one pose touches, moved by bare numpy copies over the same footprint (one
+window, so cache-warm: a floor, not a reachable rate). Both for windows whose evidence
+holds the peaks they claim and for the old synthetic windows that claim peaks their
+evidence does not hold (see `mission`).
 """
 
 from __future__ import annotations
