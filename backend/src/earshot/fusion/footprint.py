@@ -49,8 +49,7 @@ class LagTable:
     `RANGE_BINS` holds the cells beyond the reliable range (and the pair's own cell),
     which no reading covers. Per entry: `lag_samples` (bin centre), `sector` (merged
     sector index), `covered` (inside the focus area and the range), `angle_rad` from
-    the broadside, and `inverse_range_per_m` (of the range bin's centre; 0 beyond D);
-    `covered_count` is `covered` as the touch count's increment.
+    the broadside, and `inverse_range_per_m` (of the range bin's centre; 0 beyond D).
     """
 
     geometry: PairGeometry
@@ -61,7 +60,6 @@ class LagTable:
     world_sectors: int
     angle_rad: npt.NDArray[np.float64]
     inverse_range_per_m: npt.NDArray[np.float64]
-    covered_count: npt.NDArray[np.uint16]
 
 
 def lag_table(
@@ -111,7 +109,6 @@ def _lag_table(
         world_sectors,
         np.arcsin(canonical.sine_of_lag(lag_samples)),
         np.nan_to_num(1.0 / ranges, nan=0.0),
-        covered.astype(np.uint16),
     )
 
 
