@@ -16,6 +16,8 @@ readings.
 from __future__ import annotations
 
 import math
+import sys
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -153,18 +155,52 @@ def axis_step(axis_rad: float) -> int:
     return round(axis_rad / AXIS_STEP_RAD) % AXIS_STEPS
 
 
-@lru_cache(maxsize=512)
+RELATIVE_FOOTPRINTS = 512
+"""How many relative footprints (one per axis step and pair) are kept."""
+
+_RelativeKey = tuple[int, float, int, float, float]
+_relative: OrderedDict[_RelativeKey, tuple[IntArray, npt.NDArray[np.int16]]] = OrderedDict()
+
+
 def _relative_footprint(
     axis_steps: int, max_lag_samples: float, world_sectors: int, cell_m: float, range_m: float
 ) -> tuple[IntArray, npt.NDArray[np.int16]]:
-    """Entries and world sector IDs of the square around a pair at a cell's centre."""
+    """Entries and world sector IDs of the square around a pair at a cell's centre.
+
+    The last `RELATIVE_FOOTPRINTS` are kept, least recently used first out; an entry
+    array pushed out that nothing else holds any more is reused for the new one
+    (allocating and freeing arrays of this size costs as much as filling them).
+    """
+    key = (axis_steps, max_lag_samples, world_sectors, cell_m, range_m)
+    cached = _relative.get(key)
+    if cached is not None:
+        _relative.move_to_end(key)
+        return cached
     direction_step, range_bin = _offsets(cell_m, range_m)
-    fine_bin = np.take(
-        _fine_bin_of_turn(max_lag_samples), direction_step + (AXIS_STEPS - axis_steps)
-    )
-    entry = fine_bin * np.int32(RANGE_BINS + 1) + range_bin
+    out = None
+    if len(_relative) >= RELATIVE_FOOTPRINTS:
+        old = _relative.popitem(last=False)[1][0]
+        # Held by `old` and getrefcount's argument only: no footprint views it.
+        if old.shape == direction_step.shape and sys.getrefcount(old) == 2:
+            old.setflags(write=True)
+            out = old
+        del old
+    # The turn table holds two turns: the slice from the axis is one turn, read in
+    # place, and already holds the entry's fine-lag part.
+    turn = _entry_of_turn(max_lag_samples)[AXIS_STEPS - axis_steps : 2 * AXIS_STEPS - axis_steps]
+    entry = np.take(turn, direction_step, out=out, mode="clip")
+    np.add(entry, range_bin, out=entry)
     entry.setflags(write=False)
-    return entry, _world_sectors(cell_m, range_m, world_sectors)
+    result = entry, _world_sectors(cell_m, range_m, world_sectors)
+    _relative[key] = result
+    return result
+
+
+@lru_cache(maxsize=16)
+def _entry_of_turn(max_lag_samples: float) -> IntArray:
+    """`_fine_bin_of_turn` times the range bins per fine bin: an entry at range bin 0."""
+    entry: IntArray = _fine_bin_of_turn(max_lag_samples) * np.int32(RANGE_BINS + 1)
+    return entry
 
 
 @lru_cache(maxsize=16)
@@ -178,14 +214,15 @@ def _fine_bin_of_turn(max_lag_samples: float) -> IntArray:
 
 
 @lru_cache(maxsize=8)
-def _offsets(cell_m: float, range_m: float) -> tuple[IntArray, IntArray]:
+def _offsets(cell_m: float, range_m: float) -> tuple[npt.NDArray[np.intp], IntArray]:
     """Direction (in axis steps) and range bin of every cell of the square around a cell.
 
     Rows are y (growing upwards) and columns x, as in the grid; cells beyond the range,
     and the centre cell itself, get range bin `RANGE_BINS`.
     """
     distance, direction = _distances_and_directions(cell_m, range_m)
-    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.int32)) % AXIS_STEPS
+    # As numpy's index type: the footprints' look-ups need not convert them.
+    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.intp)) % AXIS_STEPS
     range_bin = np.minimum((distance / range_m * RANGE_BINS).astype(np.int32), RANGE_BINS - 1)
     range_bin[(distance <= 0) | (distance > range_m)] = RANGE_BINS
     return direction_step, range_bin

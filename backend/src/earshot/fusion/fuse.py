@@ -32,6 +32,11 @@ from earshot.params import Parameters
 
 GroupKey = tuple[str, int, int, int, float, float, float]
 
+_ENTRY = np.dtype([("total", "<f4"), ("covered", "<u2"), ("hit", "?"), ("pad", "u1")])
+"""What flushing a pose looks up per cell: value change, touch increment, hit flag."""
+
+_NO_BOUNDS = np.zeros(0, dtype=np.float32)
+
 
 @dataclass
 class _PoseGroup:
@@ -41,10 +46,11 @@ class _PoseGroup:
     footprint: Footprint
     table: LagTable
     total: npt.NDArray[np.float32]
-    low: npt.NDArray[np.float32]
-    high: npt.NDArray[np.float32]
     hit: npt.NDArray[np.bool_]
     readings: int = 0
+    low: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_BOUNDS)
+    """Made at the second reading: one reading's bounds are the model's own."""
+    high: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_BOUNDS)
     pending: list[Measurement] = field(default_factory=list)
 
 
@@ -72,21 +78,24 @@ class Fusion:
         self._gap = params.triangulation_sector_gap
         self._group: _PoseGroup | None = None
         self.ego_noise = EgoNoiseTracker(params)
+        self._buffers: dict[tuple[int, ...], npt.NDArray[np.void]] = {}
+        self._entry_tables: dict[int, npt.NDArray[np.void]] = {}
         self.looks: list[Measurement] = []
         """The readings that put a source on the map (pose readings for pose models)."""
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
-        table = lag_table(
-            measurement.pair,
-            self.params.sector_width_rad,
-            self.params.focus_half_angle_rad,
-            self.params.reliable_range_m,
-        )
         key = _group_key(measurement, self.layers.geometry)
         changed = EMPTY_RECT
         if self._group is None or self._group.key != key:
             changed = self.flush()
+            # The key holds what the table depends on: the pose's readings share it.
+            table = lag_table(
+                measurement.pair,
+                self.params.sector_width_rad,
+                self.params.focus_half_angle_rad,
+                self.params.reliable_range_m,
+            )
             self._group = self._open_group(key, measurement, table)
         if self.model.pose_mean:
             self._group.pending.append(measurement)
@@ -102,9 +111,14 @@ class Fusion:
             self.counts.ignored += 1
             return
         group = self._group
+        if group.readings == 1:
+            # A second reading: the bounds of the first, composed with the model's.
+            group.low = np.clip(self._low + group.total, self._low, self._high)
+            group.high = np.clip(self._high + group.total, self._low, self._high)
         group.total += change.delta
-        np.clip(group.low + change.delta, self._low, self._high, out=group.low)
-        np.clip(group.high + change.delta, self._low, self._high, out=group.high)
+        if group.readings >= 1:
+            np.clip(group.low + change.delta, self._low, self._high, out=group.low)
+            np.clip(group.high + change.delta, self._low, self._high, out=group.high)
         group.hit |= change.hit
         group.readings += 1
         if measurement.detected and change.hit.any():
@@ -145,27 +159,58 @@ class Fusion:
         rect = group.footprint.rect
         window = (slice(rect.row0, rect.row1), slice(rect.col0, rect.col1))
         entry = group.footprint.entry
-        value = self.layers.value[window]
+        layers = self.layers
+        # One look-up per cell fetches the value change, the touch increment and the hit
+        # flag at once, into a reused buffer (mode="clip": every entry is in the table,
+        # and numpy buffers `out` with the default mode).
+        table = self._entry_table(group)
+        looked = np.take(table, entry, out=self._scratch(entry.shape), mode="clip")
+        total = looked["total"]
+        value = layers.value[window]
+        np.add(total, value, out=total)
         if group.readings == 1:
             # One clamped addition: the bounds are the model's own.
-            np.add(value, np.take(group.total, entry), out=value)
-            np.clip(value, self._low, self._high, out=value)
+            np.clip(total, self._low, self._high, out=value)
         else:
-            np.add(value, np.take(group.total, entry), out=value)
-            np.maximum(value, np.take(group.low, entry), out=value)
-            np.minimum(value, np.take(group.high, entry), out=value)
-        self.layers.touches[window] += np.take(group.table.covered, entry).astype(np.uint16)
-        incremented = np.take(group.hit, entry)
-        stored = self.layers.sector_id[window]
-        world_sector = group.footprint.world_sector
-        self.layers.triangulated[window] |= (
-            incremented
-            & (stored != NO_SECTOR)
-            & (_sector_distance(stored, world_sector, group.table.world_sectors) >= self._gap)
+            np.maximum(total, np.take(group.low, entry, mode="clip"), out=total)
+            np.minimum(total, np.take(group.high, entry, mode="clip"), out=value)
+        touches = layers.touches[window]
+        np.add(touches, looked["covered"], out=touches)
+        if not group.hit.any():
+            return rect  # no increment: sector IDs, flags and hit counts stay
+        # The incremented cells are the zone's few: the other layers change only there,
+        # through their flat indices.
+        within = np.flatnonzero(looked["hit"])
+        grid_width, width = self.layers.geometry.width, rect.col1 - rect.col0
+        cells = within + (within // width) * (grid_width - width)
+        cells += rect.row0 * grid_width + rect.col0
+        sector_id = layers.sector_id.reshape(-1)
+        stored = sector_id[cells]
+        world_sector = group.footprint.world_sector.reshape(-1)[within]
+        crossed = (stored != NO_SECTOR) & (
+            _sector_distance(stored, world_sector, group.table.world_sectors) >= self._gap
         )
-        np.copyto(stored, world_sector, where=incremented)
-        self.layers.hits[window] += incremented
+        layers.triangulated.reshape(-1)[cells[crossed]] = True
+        sector_id[cells] = world_sector
+        layers.hits.reshape(-1)[cells] += 1
         return rect
+
+    def _entry_table(self, group: _PoseGroup) -> npt.NDArray[np.void]:
+        """Per table entry: the pose's value change, touch increment and hit flag."""
+        table = self._entry_tables.get(group.total.size)
+        if table is None:
+            table = self._entry_tables[group.total.size] = np.empty(group.total.size, _ENTRY)
+        table["total"] = group.total
+        table["covered"] = group.table.covered
+        table["hit"] = group.hit
+        return table
+
+    def _scratch(self, shape: tuple[int, ...]) -> npt.NDArray[np.void]:
+        """A buffer of the footprint's shape for its cells' entries, reused from pose to pose."""
+        buffer = self._buffers.get(shape)
+        if buffer is None:
+            buffer = self._buffers[shape] = np.empty(shape, _ENTRY)
+        return buffer
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
         entries = table.covered.size
@@ -176,8 +221,6 @@ class Fusion:
             ),
             table=table,
             total=np.zeros(entries, dtype=np.float32),
-            low=np.full(entries, self._low, dtype=np.float32),
-            high=np.full(entries, self._high, dtype=np.float32),
             hit=np.zeros(entries, dtype=bool),
         )
 
