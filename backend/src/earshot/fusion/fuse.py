@@ -195,6 +195,14 @@ class Fusion:
         layers.hits.reshape(-1)[cells] += 1
         return rect
 
+    def scratch_space(self) -> list[object]:
+        """What a copy of this fusion may share with it: buffers each call fills afresh.
+
+        The station's view flushes a copy of the fusion after every change (station/view.py);
+        copying these large buffers each time would cost more than the flush itself.
+        """
+        return [self._buffers, self._entry_tables]
+
     def _entry_table(self, group: _PoseGroup) -> npt.NDArray[np.void]:
         """Per table entry: the pose's value change, touch increment and hit flag."""
         table = self._entry_tables.get(group.total.size)

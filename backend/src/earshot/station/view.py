@@ -101,6 +101,7 @@ class MapView:
         footprints, measurements, parameters); what a flush changes is copied.
         """
         memo: dict[int, object] = {id(fusion.layers): self.layers}
+        memo |= {id(shared): shared for shared in fusion.scratch_space()}
         for value in vars(fusion).values():
             _share_frozen(value, memo, depth=2)
         scratch = copy.deepcopy(fusion, memo)
