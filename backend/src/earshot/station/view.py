@@ -102,6 +102,9 @@ class MapView:
         """
         memo: dict[int, object] = {id(fusion.layers): self.layers}
         memo |= {id(shared): shared for shared in fusion.scratch_space()}
+        # The looks grow with the mission and are frozen: a shallow copy (one C call) that
+        # the flush may append to, instead of a deep copy visiting every look.
+        memo[id(fusion.looks)] = list(fusion.looks)
         for value in vars(fusion).values():
             _share_frozen(value, memo, depth=2)
         scratch = copy.deepcopy(fusion, memo)
