@@ -6,13 +6,14 @@
  */
 import { type PointerEvent as ReactPointerEvent, useCallback, useEffect, useMemo, useRef, useState } from 'react';
 import type { LadarMapOut } from '../lib/contracts';
-import { heatCss } from '../lib/colour';
+import { heatGradient } from '../lib/colour';
 import { mapThresholds, occupancyPixels, parsePgm } from '../lib/ladar';
 import { LayerPixels } from '../lib/paint';
 import type { ConsoleStore, ConsoleState, ShownVictim } from '../lib/store';
 import { type Extent, fitTo, panBy, scaleBar, toMap, toScreen, type View, zoomAt } from '../lib/view';
 import { measure } from '../lib/timing';
 import { StatusWord } from './StatusWord';
+import { VERDICTS } from './VictimList';
 
 export interface MapLayers {
   ladar: boolean;
@@ -399,12 +400,16 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
                 ({selected.x_m.toFixed(2)}, {selected.y_m.toFixed(2)}) m · confidence {Math.round(selected.confidence * 100)} %
               </div>
               <div className="popup-actions">
-                <button type="button" onClick={() => onJudge(selected.id, 'confirm')} disabled={selected.provisional}>
-                  Confirm
-                </button>
-                <button type="button" onClick={() => onJudge(selected.id, 'reject')} disabled={selected.provisional}>
-                  Reject
-                </button>
+                {VERDICTS.map(({ verdict, label }) => (
+                  <button
+                    key={verdict}
+                    type="button"
+                    onClick={() => onJudge(selected.id, verdict)}
+                    disabled={selected.provisional}
+                  >
+                    {label}
+                  </button>
+                ))}
                 <button type="button" onClick={() => onOpenSheet(selected.id)} disabled={selected.provisional}>
                   Victim sheet
                 </button>
@@ -469,13 +474,9 @@ export function MapView({ store, state, victims, layers, loadMapImage, onSelect,
 
 function HeatLegend({ low, high }: { low: number; high: number }) {
   const zero = Math.min(1, Math.max(0, (0 - low) / (high - low)));
-  const stops = Array.from({ length: 21 }, (_, i) => {
-    const value = low + ((high - low) * i) / 20;
-    return `${heatCss(value, low, high)} ${(i / 20) * 100}%`;
-  });
   return (
     <figure className="legend" aria-label={`Sound evidence from ${low} to ${high}`}>
-      <div className="legend-bar" style={{ background: `linear-gradient(to right, ${stops.join(', ')})` }} />
+      <div className="legend-bar" style={{ background: heatGradient(low, high) }} />
       <figcaption className="legend-ticks">
         <span>{formatTick(low)} not there</span>
         <span className="legend-zero" style={{ left: `${zero * 100}%` }}>

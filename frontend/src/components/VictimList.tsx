@@ -14,7 +14,7 @@ interface Props {
 }
 
 /** The two verdicts, each with its button's word and the status it gives. */
-const VERDICTS = [
+export const VERDICTS = [
   { verdict: 'confirm', label: 'Confirm', status: 'confirmed' },
   { verdict: 'reject', label: 'Reject', status: 'rejected' },
 ] as const;

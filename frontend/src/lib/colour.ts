@@ -60,11 +60,15 @@ export function heatTable(low: number, high: number): ColourTable {
   return table;
 }
 
-/** The colour of `value` on the heat scale, as a CSS colour (the legend uses it). */
-export function heatCss(value: number, low: number, high: number): string {
+/** The heat scale from `low` to `high` as a CSS linear gradient of `steps` + 1 stops (the legend). */
+export function heatGradient(low: number, high: number, steps = 20): string {
   const table = heatTable(low, high);
-  const i = valueIndex(value, low, high) * 4;
-  return `rgba(${table[i]}, ${table[i + 1]}, ${table[i + 2]}, ${(table[i + 3]! / 255).toFixed(3)})`;
+  const stops = Array.from({ length: steps + 1 }, (_, k) => {
+    const i = valueIndex(low + ((high - low) * k) / steps, low, high) * 4;
+    const alpha = (table[i + 3]! / 255).toFixed(3);
+    return `rgba(${table[i]}, ${table[i + 1]}, ${table[i + 2]}, ${alpha}) ${(k / steps) * 100}%`;
+  });
+  return `linear-gradient(to right, ${stops.join(', ')})`;
 }
 
 /** The touch-count table: 0 transparent, then light to deep violet up to `saturateAt` poses. */

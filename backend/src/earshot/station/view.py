@@ -30,13 +30,14 @@ _LAYER_ARRAYS = ("value", "touches", "sector_id", "triangulated", "hits")
 class MapView:
     """The view of one fusion: its layers with the pending pose applied, and what was sent."""
 
+    source_looks: Callable[[], list[Measurement]]
+    """The looks of the map the view shows (the pending pose's too), for explaining away."""
+
     def __init__(self, fusion: Fusion, params: Parameters) -> None:
         """The view of `fusion` (fused with `params`); every cell counts as sent."""
         self.params = params
         self.layers = Layers(fusion.layers.geometry)
         copy_window(fusion.layers, self.layers, whole(fusion.layers.geometry))
-        self.source_looks: Callable[[], list[Measurement]] = fusion.source_looks
-        """The looks of the map the view shows (the pending pose's too), for explaining away."""
         self.pending = self._apply_pending(fusion)
         self.candidate = candidate_cells(self.layers, params)
         everything = whole(self.layers.geometry)
