@@ -84,7 +84,7 @@ bench: setup console chromium
 	cd frontend && npx playwright test tests/e2e/perf.spec.ts --reporter=line
 
 bench-accuracy: setup
-	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py
+	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py --held-out 3
 
 schema: setup
 	$(EARSHOT) schema --write

@@ -14,7 +14,9 @@ writes the same table, with every scenario's figures, to bench/out/accuracy.json
 
 With ``--seed-offset N`` every scenario is simulated with its seed plus N (cached
 apart, written to accuracy-seed+N.json): the same rooms, sources and routes with other
-signals and noise, a held-out check that a change does not fit the suite's draws.
+signals and noise. With ``--held-out K`` the suite is also drawn K more times (seeds
+plus N + 1000, N + 2000, ...), and the table pooled over those draws is printed after
+the suite's own: the held-out check that a change does not fit the suite's draws.
 """
 
 from __future__ import annotations
@@ -54,6 +56,8 @@ OUT = REPO / "bench" / "out"
 MATCH_RADIUS_M = 0.75
 MODELS: tuple[str, ...] = typing.get_args(SensorModelName)
 WORKERS = 2
+HELD_OUT_STEP = 1000
+"""Seed offsets between the held-out draws."""
 KEY_FILE = "scenario.sha256"
 
 
@@ -64,6 +68,7 @@ class Score:
     scenario: str
     tier: str
     model: str
+    seed_offset: int
     sources: int
     candidates: int
     errors_m: list[float]
@@ -78,44 +83,66 @@ def main() -> None:
     parser.add_argument(
         "--seed-offset", type=int, default=0, help="add this to every scenario's seed"
     )
+    parser.add_argument(
+        "--held-out", type=int, default=0, help="also score this many other draws, pooled"
+    )
     args = parser.parse_args()
     models = [name.strip() for name in args.models.split(",") if name.strip()]
     unknown = [model for model in models if model not in MODELS]
     if unknown or not models:
         parser.error(f"--models takes names from {', '.join(MODELS)}; got {args.models!r}")
+    if args.held_out < 0:
+        parser.error(f"--held-out takes a count of draws, 0 or more; got {args.held_out}")
     console = Console(width=120)
     scenarios = suite(args.quick)
     started = time.perf_counter()
-    suffix = f"-seed+{args.seed_offset}" if args.seed_offset else ""
-    cache = args.out / f"scenarios{suffix}"
+    offsets = [args.seed_offset + HELD_OUT_STEP * draw for draw in range(args.held_out + 1)]
     with ProcessPoolExecutor(WORKERS) as pool:
-        bundles = list(
-            pool.map(
-                cached_bundle,
-                scenarios,
-                [cache] * len(scenarios),
-                [args.seed_offset] * len(scenarios),
-            )
-        )
+        jobs = [
+            (path, args.out / f"scenarios{_suffix(offset)}", offset)
+            for offset in offsets
+            for path in scenarios
+        ]
+        bundles = list(pool.map(cached_bundle, *zip(*jobs, strict=True)))
         console.print(
-            f"{len(bundles)} scenarios simulated or cached in {time.perf_counter() - started:.0f} s"
+            f"{len(bundles)} scenario draws simulated or cached in "
+            f"{time.perf_counter() - started:.0f} s"
         )
-        jobs = [(bundle, model) for bundle in bundles for model in models]
-        scores = list(pool.map(score, *zip(*jobs, strict=True)))
-    table = summarise(scores, models)
-    show(console, table, scores, models)
-    args.out.mkdir(parents=True, exist_ok=True)
-    document = {
+        scored = [
+            (bundle, model, offset)
+            for bundle, (_, _, offset) in zip(bundles, jobs, strict=True)
+            for model in models
+        ]
+        scores = list(pool.map(score, *zip(*scored, strict=True)))
+    own = [entry for entry in scores if entry.seed_offset == args.seed_offset]
+    held_out = [entry for entry in scores if entry.seed_offset != args.seed_offset]
+    table = summarise(own, models)
+    show(console, table, own, models)
+    document: dict[str, Any] = {
         "match_radius_m": MATCH_RADIUS_M,
         "models": models,
         "quick": args.quick,
         "seed_offset": args.seed_offset,
         "table": table,
-        "scenarios": [asdict(entry) for entry in scores],
+        "scenarios": [asdict(entry) for entry in own],
     }
-    written = args.out / f"accuracy{suffix}.json"
+    if held_out:
+        held_out_table = summarise(held_out, models)
+        title = f"Held out: {args.held_out} other draws of the suite (seed offsets {offsets[1:]})"
+        show_summary(console, held_out_table, models, title)
+        document["held_out"] = {
+            "seed_offsets": offsets[1:],
+            "table": held_out_table,
+            "scenarios": [asdict(entry) for entry in held_out],
+        }
+    args.out.mkdir(parents=True, exist_ok=True)
+    written = args.out / f"accuracy{_suffix(args.seed_offset)}.json"
     written.write_text(json.dumps(document, indent=2) + "\n")
     console.print(f"wrote {written} ({time.perf_counter() - started:.0f} s)")
+
+
+def _suffix(seed_offset: int) -> str:
+    return f"-seed+{seed_offset}" if seed_offset else ""
 
 
 def suite(quick: bool) -> list[Path]:
@@ -161,8 +188,8 @@ def scenario_key(path: Path) -> str:
     return digest.hexdigest()
 
 
-def score(bundle_dir: Path, model: str) -> Score:
-    """Replay a bundle with one sensor model and match its candidates to the truth."""
+def score(bundle_dir: Path, model: str, seed_offset: int) -> Score:
+    """Replay a bundle (drawn with `seed_offset`) with one model; match it to the truth."""
     truth = read_truth(bundle_dir / TRUTH_FILE)
     started = time.perf_counter()
     export = replay_bundle(open_bundle(bundle_dir), Parameters(sensor_model=model))
@@ -173,6 +200,7 @@ def score(bundle_dir: Path, model: str) -> Score:
         truth.scenario,
         truth.tier,
         model,
+        seed_offset,
         len(sources),
         len(candidates),
         match(sources, candidates),
@@ -255,7 +283,16 @@ def show(
             *(f"{len(row[m].errors_m)}/{row[m].sources}, {row[m].candidates}" for m in models),
         )
     console.print(detail)
-    summary = Table(title=f"Accuracy per tier (found: a candidate within {MATCH_RADIUS_M} m)")
+    show_summary(
+        console, table, models, f"Accuracy per tier (found: a candidate within {MATCH_RADIUS_M} m)"
+    )
+
+
+def show_summary(
+    console: Console, table: dict[str, dict[str, dict[str, Any]]], models: list[str], title: str
+) -> None:
+    """Print the per-tier table: recall, precision and errors per sensor model."""
+    summary = Table(title=title)
     for column in ("tier", "model", "scen.", "sources", "cand.", "found", "recall", "precision"):
         summary.add_column(column, justify="left" if column in ("tier", "model") else "right")
     summary.add_column("median err m", justify="right")
