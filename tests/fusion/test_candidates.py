@@ -16,7 +16,7 @@ from earshot.fusion.candidates import (
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
-from earshot.fusion.sensor_models import zone_half_width_rad, zone_residuals
+from earshot.fusion.sensor_models import zone_half_width_samples, zone_residuals
 from earshot.params import Parameters
 
 GRID = GridGeometry.spanning(-1.0, -1.0, 7.0, 7.0, 0.05)
@@ -210,16 +210,35 @@ def test_regions_heard_from_other_poses_are_no_rivals() -> None:
     assert [(r.x_m, r.y_m) for r in kept] == [rival]
 
 
-def test_zone_residuals_are_the_angle_off_the_bearing_in_zone_half_widths() -> None:
+def test_zone_residuals_are_the_lag_off_the_peak_in_zone_half_widths() -> None:
     params = Parameters()
     pose = (0.0, 0.0, 0.0)  # facing +x: a source on the x axis is at the broadside
     look = reading(pose, [(3.0, 0.0)], 0.0)
-    half = zone_half_width_rad(look.pair, 0.0, params)
+    pair = look.pair
+    half = zone_half_width_samples(pair, 0.0, params)
+    assert half == pytest.approx(pair.max_lag_samples * params.sector_width_rad / 2)
+
+    def at_lag(lag: float, range_m: float = 3.0) -> tuple[float, float]:
+        direction = pair.zone(lag).front_rad
+        return range_m * math.cos(direction), range_m * math.sin(direction)
+
     assert zone_residuals(look, 3.0, 0.0, params) == {0: pytest.approx(0.0, abs=1e-9)}
-    off = 0.5 * half
-    (residual,) = zone_residuals(look, 3.0 * math.cos(off), 3.0 * math.sin(off), params).values()
+    (residual,) = zone_residuals(look, *at_lag(0.5 * half), params).values()
     assert residual == pytest.approx(0.5, abs=1e-6)
-    outside = 1.1 * half
-    assert zone_residuals(look, 3.0 * math.cos(outside), 3.0 * math.sin(outside), params) == {}
+    assert zone_residuals(look, *at_lag(1.1 * half), params) == {}
     assert zone_residuals(look, 9.0, 0.0, params) == {}  # beyond the reliable range
     assert crossing({(0, 0): 0.0, (0, 1): 0.5, (1, 0): 1.0}, {(0, 0), (0, 1), (1, 0)}) == 1.0
+
+
+def test_a_zone_towards_the_axis_is_a_lag_error_wide_and_wider_on_the_axis_side() -> None:
+    params = Parameters()
+    pair = reading((0.0, 0.0, 0.0), [(3.0, 0.0)], 0.0).pair
+    peak = 0.85 * pair.max_lag_samples
+    half = zone_half_width_samples(pair, peak, params)
+    assert half == params.lag_uncertainty_samples  # half a sector spans less here
+    theta = pair.angle_from_broadside_rad(peak)
+    towards_axis = pair.angle_from_broadside_rad(peak + half) - theta
+    towards_broadside = theta - pair.angle_from_broadside_rad(peak - half)
+    # The linearised width, dθ = dlag / (k·cos θ), lies between the two sides.
+    linearised = params.lag_uncertainty_samples / (pair.max_lag_samples * math.cos(theta))
+    assert towards_axis > linearised > towards_broadside

@@ -97,33 +97,34 @@ def sector_zone(
 def centred_zone(
     measurement: Measurement, table: LagTable, params: Parameters
 ) -> npt.NDArray[np.bool_]:
-    """A zone at least one sector wide centred on each in-focus peak's own angle.
+    """A zone centred on each in-focus peak's own lag, at least one sector wide.
 
     The paper's fixed sectors put a source that sits near a sector boundary outside the
     zone of a reading off by a fraction of a lag; centring the zone on the estimate
-    keeps the source at its middle whenever the estimate is right. Towards the pair's
-    axis, where one lag spans several degrees, the zone widens to the angle that
-    `lag_uncertainty_samples` makes there.
+    keeps the source at its middle whenever the estimate is right. The zone holds the
+    directions whose lag lies within `zone_half_width_samples` of the peak's: a lag's
+    error (`lag_uncertainty_samples`, from echoes) is the same in samples at every
+    angle, so towards the pair's axis, where one lag spans many degrees, the zone
+    widens, and widens more on the axis's side, as the lag-to-angle map does.
     """
+    zone = np.zeros(table.lag_samples.shape, dtype=bool)
     geometry = table.geometry
-    angles = table.angle_rad
-    zone = np.zeros(angles.shape, dtype=bool)
     for lag in measurement.peak_lags_samples:
-        theta = geometry.angle_from_broadside_rad(lag)
-        if in_focus(theta, params.focus_half_angle_rad):
-            zone |= np.abs(angles - theta) <= zone_half_width_rad(geometry, theta, params)
+        if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad):
+            zone |= np.abs(table.lag_samples - lag) <= zone_half_width_samples(geometry, lag, params)
     return zone
 
 
-def zone_half_width_rad(geometry: PairGeometry, theta_rad: float, params: Parameters) -> float:
-    """Half the width of a centred zone at this angle from the broadside.
+def zone_half_width_samples(geometry: PairGeometry, lag_samples: float, params: Parameters) -> float:
+    """Half the width, in lag samples, of a centred zone on a peak at this lag.
 
-    Half a sector, or the angle `lag_uncertainty_samples` spans there if wider: a lag's
-    error turns into a wider angle towards the axis, dθ = dlag / (k·cos θ).
+    `lag_uncertainty_samples`, or half a sector at the peak's angle if that spans more
+    lags (it does towards the broadside: half of a 7.5° sector is 1.8 lags of a 20 cm
+    pair at 48 kHz there).
     """
-    cos_theta = max(math.cos(theta_rad), 1e-6)
-    spread = params.lag_uncertainty_samples / (geometry.max_lag_samples * cos_theta)
-    return max(params.sector_width_rad / 2, spread)
+    theta = geometry.angle_from_broadside_rad(lag_samples)
+    half_sector = geometry.max_lag_samples * math.cos(theta) * params.sector_width_rad / 2
+    return max(params.lag_uncertainty_samples, half_sector)
 
 
 def zone_holds(measurement: Measurement, x_m: float, y_m: float, params: Parameters) -> list[int]:
@@ -136,22 +137,19 @@ def zone_residuals(
 ) -> dict[int, float]:
     """How far off each in-focus peak whose centred zone holds the point its bearing is.
 
-    Per peak index, the angle between the point and the peak's bearing in units of the
-    zone's half width: 0 on the bearing, 1 at the zone's edge.
+    Per peak index, the lag a source at the point would make, off the peak's lag, in
+    units of the zone's half width: 0 on the bearing, 1 at the zone's edge.
     """
     pair = measurement.pair
     cx, cy = pair.center_m
     if math.hypot(x_m - cx, y_m - cy) > params.reliable_range_m:
         return {}
-    theta_point = pair.angle_from_broadside_rad(
-        pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
-    )
+    lag_point = pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
     holding = {}
     for index, lag in enumerate(measurement.peak_lags_samples):
-        theta = pair.angle_from_broadside_rad(lag)
-        if not in_focus(theta, params.focus_half_angle_rad):
+        if not in_focus(pair.angle_from_broadside_rad(lag), params.focus_half_angle_rad):
             continue
-        residual = abs(theta_point - theta) / zone_half_width_rad(pair, theta, params)
+        residual = abs(lag_point - lag) / zone_half_width_samples(pair, lag, params)
         if residual <= 1.0:
             holding[index] = residual
     return holding
