@@ -111,11 +111,14 @@ def centred_zone(
     geometry = table.geometry
     for lag in measurement.peak_lags_samples:
         if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad):
-            zone |= np.abs(table.lag_samples - lag) <= zone_half_width_samples(geometry, lag, params)
+            half_width = zone_half_width_samples(geometry, lag, params)
+            zone |= np.abs(table.lag_samples - lag) <= half_width
     return zone
 
 
-def zone_half_width_samples(geometry: PairGeometry, lag_samples: float, params: Parameters) -> float:
+def zone_half_width_samples(
+    geometry: PairGeometry, lag_samples: float, params: Parameters
+) -> float:
     """Half the width, in lag samples, of a centred zone on a peak at this lag.
 
     `lag_uncertainty_samples`, or half a sector at the peak's angle if that spans more
