@@ -163,7 +163,7 @@ def explain_away(
 def crossing(residuals: dict[Bearing, float], bearings: set[Bearing]) -> float:
     """How well bearings cross a place: per pose its best bearing's 1 − residual², summed.
 
-    A residual is the angle off the bearing in units of its zone's half width (see
+    A residual is the lag off the peak's in units of its zone's half width (see
     `sensor_models.zone_residuals`): 1 on the bearing, 0 at the zone's edge, where a
     bearing only grazes the place.
     """

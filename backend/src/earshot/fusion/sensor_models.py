@@ -130,11 +130,6 @@ def zone_half_width_samples(
     return max(params.lag_uncertainty_samples, half_sector)
 
 
-def zone_holds(measurement: Measurement, x_m: float, y_m: float, params: Parameters) -> list[int]:
-    """Which of the reading's in-focus peaks have a centred zone holding the point."""
-    return list(zone_residuals(measurement, x_m, y_m, params))
-
-
 def zone_residuals(
     measurement: Measurement, x_m: float, y_m: float, params: Parameters
 ) -> dict[int, float]:
