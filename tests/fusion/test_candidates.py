@@ -12,6 +12,7 @@ from earshot.fusion.candidates import (
     explain_away,
     find_regions,
     hearing,
+    triangulated,
 )
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
@@ -242,3 +243,52 @@ def test_a_zone_towards_the_axis_is_a_lag_error_wide_and_wider_on_the_axis_side(
     # The linearised width, dθ = dlag / (k·cos θ), lies between the two sides.
     linearised = params.lag_uncertainty_samples / (pair.max_lag_samples * math.cos(theta))
     assert towards_axis > linearised > towards_broadside
+
+
+def _region_at(x_m: float, y_m: float) -> Region:
+    return Region(x_m, y_m, ((0.01, 0.0), (0.0, 0.01)), 0.1, 0.9, 40)
+
+
+def test_a_region_is_placed_where_its_bearings_cross() -> None:
+    params = Parameters()
+    source = (3.0, 3.0)
+    poses = [(0.5, 0.5), (5.5, 0.8), (0.6, 5.2)]
+    looks = [reading((*xy, facing(xy, source)), [source], float(i)) for i, xy in enumerate(poses)]
+    moved = triangulated(_region_at(3.08, 2.95), looks, params)
+    assert math.dist((moved.x_m, moved.y_m), source) < 1e-3
+    assert moved.covariance_m2 == _region_at(0, 0).covariance_m2  # only the position moves
+
+
+def test_an_echo_pulled_lag_drags_the_crossing_less_than_least_squares_would() -> None:
+    params = Parameters()
+    source = (3.0, 3.0)
+    poses = [(0.5, 0.5), (5.5, 0.8), (0.6, 5.2), (5.4, 5.5), (3.0, 0.2), (0.2, 3.0)]
+    looks = [reading((*xy, facing(xy, source)), [source], float(i)) for i, xy in enumerate(poses)]
+    # The last look's peak is pulled 1.8 lags off (its zone still holds the region).
+    pulled = dataclasses.replace(
+        looks[-1], peak_lags_samples=(looks[-1].peak_lags_samples[0] + 1.8,)
+    )
+    start = _region_at(3.05, 3.05)
+    robust = triangulated(start, [*looks[:-1], pulled], params)
+    plain = triangulated(start, [*looks[:-1], pulled], Parameters(lag_uncertainty_samples=0.0))
+    robust_error_m = math.dist((robust.x_m, robust.y_m), source)
+    assert robust_error_m < 0.065
+    assert robust_error_m < 0.85 * math.dist((plain.x_m, plain.y_m), source)
+
+
+def test_a_region_held_by_one_look_or_pulled_to_another_victim_stays_where_it_is() -> None:
+    params = Parameters()
+    source = (3.0, 3.0)
+    one = [reading((0.5, 0.5, facing((0.5, 0.5), source)), [source], 0.0)]
+    assert triangulated(_region_at(3.1, 3.1), one, params) == _region_at(3.1, 3.1)
+    poses = [(0.5, 0.5), (5.5, 0.8)]
+    looks = [reading((*xy, facing(xy, source)), [source], float(i)) for i, xy in enumerate(poses)]
+    assert triangulated(_region_at(3.0, 3.0), looks, params).x_m == pytest.approx(3.0, abs=1e-3)
+    # Two nearly parallel bearings that hold the region but cross 0.85 m farther along
+    # them, beyond the merge radius: the crossing is too ill-conditioned to move to.
+    crossing_m = (3.6, 3.6)
+    near_parallel = [(0.5, 0.5), (0.9, 0.3)]
+    far = [reading((*xy, facing(xy, crossing_m)), [crossing_m], 0.0) for xy in near_parallel]
+    start = _region_at(3.0, 3.0)
+    assert all(zone_residuals(look, 3.0, 3.0, params) for look in far)
+    assert triangulated(start, far, params) == start

@@ -9,11 +9,12 @@ Connected candidate cells (8-neighbourhood) form a region; each region is a cand
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
 import scipy.ndimage
+import scipy.optimize
 
 from earshot.fusion.footprint import lag_table
 from earshot.fusion.grid import Layers
@@ -61,7 +62,8 @@ def find_regions(
     `candidate_area_min_m2`, and of regions within `merge_radius_m` of a more confident
     one only that one. Given the `looks` that put sources on the map (and for every
     model but the paper's), regions their bearings do not explain are ghosts and go
-    (see `explain_away`).
+    (see `explain_away`), and each kept region is placed where its looks' bearings
+    cross best (see `triangulated`).
     """
     mask = candidate_cells(layers, params)
     labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
@@ -98,7 +100,7 @@ def find_regions(
     )
     if looks is None or params.sensor_model == "paper":
         return regions
-    return explain_away(regions, looks, params)
+    return [triangulated(region, looks, params) for region in explain_away(regions, looks, params)]
 
 
 Bearing = tuple[int, int]
@@ -171,6 +173,50 @@ def crossing(residuals: dict[Bearing, float], bearings: set[Bearing]) -> float:
     for look, peak in bearings:
         best[look] = max(best.get(look, 0.0), 1.0 - residuals[(look, peak)] ** 2)
     return sum(best.values())
+
+
+def triangulated(region: Region, looks: list[Measurement], params: Parameters) -> Region:
+    """The region placed where the bearings that hold it cross best, in lag samples.
+
+    The region's centroid is the middle of where its zones overlap, which a zone wider on
+    one side (towards a pair's axis) or a few grazing bearings pull aside. Each look whose
+    zone holds the centroid gives its nearest peak's lag; the place whose lags differ
+    least from them is the maximum-likelihood position under lag errors that are alike
+    in samples at every angle (a soft-L1 loss of scale `lag_uncertainty_samples` keeps an
+    echo-pulled lag from dragging it). With fewer than `hits_min` such looks, or a place
+    farther than `merge_radius_m` from the centroid (another victim's), the centroid stays.
+    """
+    bearings = []
+    for look in looks:
+        residuals = zone_residuals(look, region.x_m, region.y_m, params)
+        if residuals:
+            nearest = min(residuals, key=lambda peak: residuals[peak])
+            bearings.append((look.pair, look.peak_lags_samples[nearest]))
+    if len(bearings) < max(params.hits_min, 2):
+        return region
+
+    def lag_errors(point: npt.NDArray[np.float64]) -> list[float]:
+        return [
+            pair.lag_samples_of_direction(
+                math.atan2(point[1] - pair.center_m[1], point[0] - pair.center_m[0])
+            )
+            - lag
+            for pair, lag in bearings
+        ]
+
+    uncertainty = params.lag_uncertainty_samples
+    solution = scipy.optimize.least_squares(
+        lag_errors,
+        np.array([region.x_m, region.y_m]),
+        loss="soft_l1" if uncertainty > 0 else "linear",
+        f_scale=uncertainty or 1.0,
+    )
+    x_m, y_m = (float(value) for value in solution.x)
+    if not solution.success or math.hypot(x_m - region.x_m, y_m - region.y_m) > (
+        params.merge_radius_m
+    ):
+        return region
+    return replace(region, x_m=x_m, y_m=y_m)
 
 
 def suppress_neighbours(regions: list[Region], radius_m: float) -> list[Region]:
