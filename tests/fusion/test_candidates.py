@@ -292,3 +292,20 @@ def test_a_region_held_by_one_look_or_pulled_to_another_victim_stays_where_it_is
     start = _region_at(3.0, 3.0)
     assert all(zone_residuals(look, 3.0, 3.0, params) for look in far)
     assert triangulated(start, far, params) == start
+
+
+def test_candidates_sit_at_their_centroid_or_where_their_bearings_cross() -> None:
+    found = {}
+    for position in ("centroid", "bearings"):
+        params = Parameters(candidate_position=position)  # type: ignore[arg-type]
+        fusion = Fusion(GRID, params)
+        fusion.add_all(two_source_measurements())
+        found[position] = find_regions(fusion.layers, params, fusion.source_looks())
+        assert len(found[position]) == len(SOURCES)
+    plain = find_regions(fusion.layers, Parameters(candidate_position="centroid"))
+    assert {(r.x_m, r.y_m) for r in found["centroid"]} <= {(r.x_m, r.y_m) for r in plain}
+    for source in SOURCES:
+        centroid = min(math.dist((r.x_m, r.y_m), source) for r in found["centroid"])
+        crossing_m = min(math.dist((r.x_m, r.y_m), source) for r in found["bearings"])
+        assert crossing_m < 0.05  # the pose means' peaks, fitted on integer lags, cross there
+        assert crossing_m <= centroid

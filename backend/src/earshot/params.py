@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 
 WeightingName = Literal["phat", "phat-beta", "scot", "none"]
 SensorModelName = Literal["paper", "log-odds", "soft"]
+CandidatePosition = Literal["centroid", "bearings"]
 
 
 def _unit(unit: str) -> dict[str, Any]:
@@ -314,6 +315,16 @@ class Parameters(BaseModel):
         le=10.0,
         description="Candidates this close are one victim (confirming one merges the others).",
         json_schema_extra=_unit("m"),
+    )
+
+    candidate_position: CandidatePosition = Field(
+        "bearings",
+        title="Candidate position",
+        description=(
+            "Where a candidate sits: its region's weighted centroid, or where the bearings"
+            " holding it cross best (least squares in lag samples)."
+        ),
+        json_schema_extra=_unit(""),
     )
 
     @model_validator(mode="after")

@@ -62,8 +62,8 @@ def find_regions(
     `candidate_area_min_m2`, and of regions within `merge_radius_m` of a more confident
     one only that one. Given the `looks` that put sources on the map (and for every
     model but the paper's), regions their bearings do not explain are ghosts and go
-    (see `explain_away`), and each kept region is placed where its looks' bearings
-    cross best (see `triangulated`).
+    (see `explain_away`), and with `candidate_position` "bearings" each kept region is
+    placed where its looks' bearings cross best (see `triangulated`).
     """
     mask = candidate_cells(layers, params)
     labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
@@ -100,7 +100,10 @@ def find_regions(
     )
     if looks is None or params.sensor_model == "paper":
         return regions
-    return [triangulated(region, looks, params) for region in explain_away(regions, looks, params)]
+    kept = explain_away(regions, looks, params)
+    if params.candidate_position == "centroid":
+        return kept
+    return [triangulated(region, looks, params) for region in kept]
 
 
 Bearing = tuple[int, int]
