@@ -17,6 +17,7 @@ from earshot.fusion import footprint as fp
 from earshot.fusion.fuse import Fusion, _PoseGroup
 from earshot.fusion.grid import EMPTY_RECT, NO_SECTOR, GridGeometry, Rect
 from earshot.fusion.measurement import Measurement, pose_reading
+from earshot.fusion.sensor_models import SENSOR_MODELS
 from earshot.params import Parameters
 
 GRID = GridGeometry(0.0, 0.0, 0.05, 160, 140)
@@ -165,3 +166,25 @@ def test_optimised_fusion_equals_the_reference(model: str, seed: int) -> None:
     assert fast.counts == reference.counts
     assert int(fast.layers.hits.max()) >= 2
     assert fast.layers.triangulated.any()
+
+
+@pytest.mark.parametrize("model", ["paper", "log-odds", "soft"])
+def test_models_change_only_the_entries_they_cover(model: str) -> None:
+    """What lets the kernel skip the cells beyond the range: nothing changes them."""
+    params = Parameters(sensor_model=model, reliable_range_m=1.5)  # type: ignore[arg-type]
+    sensor_model = SENSOR_MODELS[params.sensor_model]
+    changes = 0
+    for measurement in _measurements(3, 120):
+        table = fp.lag_table(
+            measurement.pair,
+            params.sector_width_rad,
+            params.focus_half_angle_rad,
+            params.reliable_range_m,
+        )
+        change = sensor_model.change(measurement, table, params)
+        if change is None:
+            continue
+        changes += 1
+        assert not change.delta[~table.covered].any()
+        assert not change.hit[~table.covered].any()
+    assert changes > 50

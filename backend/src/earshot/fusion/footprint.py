@@ -16,8 +16,6 @@ readings.
 from __future__ import annotations
 
 import math
-import sys
-from collections import OrderedDict
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -39,6 +37,7 @@ AXIS_STEP_RAD = math.tau / AXIS_STEPS
 """Pair axes (and cell directions) are snapped to 0.05°: below 0.03 sample of lag for 20 cm."""
 
 IntArray = npt.NDArray[np.int32]
+EntryArray = npt.NDArray[np.uint32]
 
 
 @dataclass(frozen=True)
@@ -116,38 +115,52 @@ def _lag_table(
 class Footprint:
     """The cells of the grid one pose's reading reaches.
 
-    `rect` is the window of the grid; `entry` (per window cell) its table entry and
-    `world_sector` its world angular sector ID (direction from the pair, over the
-    semicircle).
+    `rect` is the window of the grid, and `square_origin` the (row, column) of the pair's
+    square around its cell where the window starts. Per square cell: its direction from
+    the pair (`direction_step`, in axis steps in the map frame), its `range_bin` and its
+    world angular sector ID (`world_sector`, over the semicircle); per square row, the
+    first and past-the-last column of the cells within the range (`in_range_columns`).
+    `turn_entry[d]` is the table entry at range bin 0 of the map direction d, already
+    turned by the pair's axis, so a cell's entry is `turn_entry[direction_step] +
+    range_bin`: the kernel computes it as it goes (`kernel.apply_pose`), and a new
+    heading costs no pass.
     """
 
     rect: Rect
-    entry: IntArray
+    square_origin: tuple[int, int]
+    in_range_columns: npt.NDArray[np.intp]
+    turn_entry: EntryArray
+    direction_step: npt.NDArray[np.uint16]
+    range_bin: npt.NDArray[np.uint8]
     world_sector: npt.NDArray[np.int16]
 
 
 def footprint(pair: PairGeometry, table: LagTable, grid: GridGeometry, range_m: float) -> Footprint:
     """The footprint of a pair placed in the map frame, clipped to the grid."""
     row, col = grid.cell_of(*pair.center_m)
-    entry, world_sector = _relative_footprint(
-        axis_step(pair.axis_rad),
-        table.geometry.max_lag_samples,
-        table.world_sectors,
-        grid.cell_m,
-        range_m,
-    )
-    reach = entry.shape[0] // 2
+    direction_step, range_bin, in_range_columns = _offsets(grid.cell_m, range_m)
+    reach = direction_step.shape[0] // 2
     rect = Rect(
         max(0, row - reach),
         min(grid.height, row + reach + 1),
         max(0, col - reach),
         min(grid.width, col + reach + 1),
     )
-    if rect.empty:
-        return Footprint(rect, entry[:0, :0], world_sector[:0, :0])
-    rows = slice(rect.row0 - (row - reach), rect.row1 - (row - reach))
-    cols = slice(rect.col0 - (col - reach), rect.col1 - (col - reach))
-    return Footprint(rect, entry[rows, cols], world_sector[rows, cols])
+    # The turn table holds two turns: the slice from the axis is one turn, read in
+    # place, and already holds the entry's fine-lag part.
+    steps = axis_step(pair.axis_rad)
+    turn_entry = _entry_of_turn(table.geometry.max_lag_samples)[
+        AXIS_STEPS - steps : 2 * AXIS_STEPS - steps
+    ]
+    return Footprint(
+        rect,
+        (rect.row0 - (row - reach), rect.col0 - (col - reach)),
+        in_range_columns,
+        turn_entry,
+        direction_step,
+        range_bin,
+        _world_sectors(grid.cell_m, range_m, table.world_sectors),
+    )
 
 
 def axis_step(axis_rad: float) -> int:
@@ -155,51 +168,11 @@ def axis_step(axis_rad: float) -> int:
     return round(axis_rad / AXIS_STEP_RAD) % AXIS_STEPS
 
 
-RELATIVE_FOOTPRINTS = 512
-"""How many relative footprints (one per axis step and pair) are kept."""
-
-_RelativeKey = tuple[int, float, int, float, float]
-_relative: OrderedDict[_RelativeKey, tuple[IntArray, npt.NDArray[np.int16]]] = OrderedDict()
-
-
-def _relative_footprint(
-    axis_steps: int, max_lag_samples: float, world_sectors: int, cell_m: float, range_m: float
-) -> tuple[IntArray, npt.NDArray[np.int16]]:
-    """Entries and world sector IDs of the square around a pair at a cell's centre.
-
-    The last `RELATIVE_FOOTPRINTS` are kept, least recently used first out; an entry
-    array pushed out that nothing else holds any more is reused for the new one
-    (allocating and freeing arrays of this size costs as much as filling them).
-    """
-    key = (axis_steps, max_lag_samples, world_sectors, cell_m, range_m)
-    cached = _relative.get(key)
-    if cached is not None:
-        _relative.move_to_end(key)
-        return cached
-    direction_step, range_bin = _offsets(cell_m, range_m)
-    out = None
-    if len(_relative) >= RELATIVE_FOOTPRINTS:
-        old = _relative.popitem(last=False)[1][0]
-        # Held by `old` and getrefcount's argument only: no footprint views it.
-        if old.shape == direction_step.shape and sys.getrefcount(old) == 2:
-            old.setflags(write=True)
-            out = old
-        del old
-    # The turn table holds two turns: the slice from the axis is one turn, read in
-    # place, and already holds the entry's fine-lag part.
-    turn = _entry_of_turn(max_lag_samples)[AXIS_STEPS - axis_steps : 2 * AXIS_STEPS - axis_steps]
-    entry = np.take(turn, direction_step, out=out, mode="clip")
-    np.add(entry, range_bin, out=entry)
-    entry.setflags(write=False)
-    result = entry, _world_sectors(cell_m, range_m, world_sectors)
-    _relative[key] = result
-    return result
-
-
 @lru_cache(maxsize=16)
-def _entry_of_turn(max_lag_samples: float) -> IntArray:
+def _entry_of_turn(max_lag_samples: float) -> EntryArray:
     """`_fine_bin_of_turn` times the range bins per fine bin: an entry at range bin 0."""
-    entry: IntArray = _fine_bin_of_turn(max_lag_samples) * np.int32(RANGE_BINS + 1)
+    entry = _fine_bin_of_turn(max_lag_samples).astype(np.uint32) * np.uint32(RANGE_BINS + 1)
+    entry.setflags(write=False)
     return entry
 
 
@@ -214,18 +187,30 @@ def _fine_bin_of_turn(max_lag_samples: float) -> IntArray:
 
 
 @lru_cache(maxsize=8)
-def _offsets(cell_m: float, range_m: float) -> tuple[npt.NDArray[np.intp], IntArray]:
+def _offsets(
+    cell_m: float, range_m: float
+) -> tuple[npt.NDArray[np.uint16], npt.NDArray[np.uint8], npt.NDArray[np.intp]]:
     """Direction (in axis steps) and range bin of every cell of the square around a cell.
 
     Rows are y (growing upwards) and columns x, as in the grid; cells beyond the range,
-    and the centre cell itself, get range bin `RANGE_BINS`.
+    and the centre cell itself, get range bin `RANGE_BINS`. Also, per row, the first and
+    past-the-last column of the cells within the range (the centre cell among them).
     """
     distance, direction = _distances_and_directions(cell_m, range_m)
-    # As numpy's index type: the footprints' look-ups need not convert them.
-    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.intp)) % AXIS_STEPS
-    range_bin = np.minimum((distance / range_m * RANGE_BINS).astype(np.int32), RANGE_BINS - 1)
+    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.int64) % AXIS_STEPS).astype(
+        np.uint16
+    )
+    range_bin = np.minimum(distance / range_m * RANGE_BINS, RANGE_BINS - 1).astype(np.uint8)
     range_bin[(distance <= 0) | (distance > range_m)] = RANGE_BINS
-    return direction_step, range_bin
+    in_range = distance <= range_m
+    in_range_columns = np.zeros((distance.shape[0], 2), dtype=np.intp)
+    for row, columns in enumerate(in_range):
+        inside = np.flatnonzero(columns)
+        if inside.size:
+            in_range_columns[row] = inside[0], inside[-1] + 1
+    for table in (direction_step, range_bin, in_range_columns):
+        table.setflags(write=False)
+    return direction_step, range_bin, in_range_columns
 
 
 @lru_cache(maxsize=8)

@@ -25,15 +25,13 @@ import numpy.typing as npt
 
 from earshot.fusion.egonoise import EgoNoiseTracker
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
-from earshot.fusion.grid import EMPTY_RECT, NO_SECTOR, GridGeometry, Layers, Rect
+from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
+from earshot.fusion.kernel import apply_pose
 from earshot.fusion.measurement import Measurement, pose_reading
 from earshot.fusion.sensor_models import SENSOR_MODELS
 from earshot.params import Parameters
 
 GroupKey = tuple[str, int, int, int, float, float, float]
-
-_ENTRY = np.dtype([("total", "<f4"), ("covered", "<u2"), ("hit", "?"), ("pad", "u1")])
-"""What flushing a pose looks up per cell: value change, touch increment, hit flag."""
 
 _NO_BOUNDS = np.zeros(0, dtype=np.float32)
 
@@ -75,11 +73,10 @@ class Fusion:
         self.layers = Layers(grid)
         self.counts = FusionCounts()
         self._low, self._high = self.model.bounds(params)
+        self._bounds = np.float32(self._low), np.float32(self._high)
         self._gap = params.triangulation_sector_gap
         self._group: _PoseGroup | None = None
         self.ego_noise = EgoNoiseTracker(params)
-        self._buffers: dict[tuple[int, ...], npt.NDArray[np.void]] = {}
-        self._entry_tables: dict[int, npt.NDArray[np.void]] = {}
         self.looks: list[Measurement] = []
         """The readings that put a source on the map (pose readings for pose models)."""
 
@@ -156,69 +153,32 @@ class Fusion:
                 self.counts.off_grid += group.readings
             return EMPTY_RECT
         self.counts.poses += 1
-        rect = group.footprint.rect
-        window = (slice(rect.row0, rect.row1), slice(rect.col0, rect.col1))
-        entry = group.footprint.entry
         layers = self.layers
-        # One look-up per cell fetches the value change, the touch increment and the hit
-        # flag at once, into a reused buffer (mode="clip": every entry is in the table,
-        # and numpy buffers `out` with the default mode).
-        table = self._entry_table(group)
-        looked = np.take(table, entry, out=self._scratch(entry.shape), mode="clip")
-        total = looked["total"]
-        value = layers.value[window]
-        np.add(total, value, out=total)
-        if group.readings == 1:
-            # One clamped addition: the bounds are the model's own.
-            np.clip(total, self._low, self._high, out=value)
-        else:
-            np.maximum(total, np.take(group.low, entry, mode="clip"), out=total)
-            np.minimum(total, np.take(group.high, entry, mode="clip"), out=value)
-        touches = layers.touches[window]
-        np.add(touches, looked["covered"], out=touches)
-        if not group.hit.any():
-            return rect  # no increment: sector IDs, flags and hit counts stay
-        # The incremented cells are the zone's few: the other layers change only there,
-        # through their flat indices.
-        within = np.flatnonzero(looked["hit"])
-        grid_width, width = self.layers.geometry.width, rect.col1 - rect.col0
-        cells = within + (within // width) * (grid_width - width)
-        cells += rect.row0 * grid_width + rect.col0
-        sector_id = layers.sector_id.reshape(-1)
-        stored = sector_id[cells]
-        world_sector = group.footprint.world_sector.reshape(-1)[within]
-        crossed = (stored != NO_SECTOR) & (
-            _sector_distance(stored, world_sector, group.table.world_sectors) >= self._gap
+        cells = group.footprint
+        rect = cells.rect
+        apply_pose(
+            layers.value,
+            layers.touches,
+            layers.sector_id,
+            layers.triangulated,
+            layers.hits,
+            (rect.row0, rect.row1, rect.col0, rect.col1),
+            cells.square_origin,
+            cells.in_range_columns,
+            cells.turn_entry,
+            cells.direction_step,
+            cells.range_bin,
+            cells.world_sector,
+            group.total,
+            self._bounds,
+            group.low,
+            group.high,
+            group.table.covered,
+            group.hit,
+            group.table.world_sectors,
+            self._gap,
         )
-        layers.triangulated.reshape(-1)[cells[crossed]] = True
-        sector_id[cells] = world_sector
-        layers.hits.reshape(-1)[cells] += 1
         return rect
-
-    def scratch_space(self) -> list[object]:
-        """What a copy of this fusion may share with it: buffers each call fills afresh.
-
-        The station's view flushes a copy of the fusion after every change (station/view.py);
-        copying these large buffers each time would cost more than the flush itself.
-        """
-        return [self._buffers, self._entry_tables]
-
-    def _entry_table(self, group: _PoseGroup) -> npt.NDArray[np.void]:
-        """Per table entry: the pose's value change, touch increment and hit flag."""
-        table = self._entry_tables.get(group.total.size)
-        if table is None:
-            table = self._entry_tables[group.total.size] = np.empty(group.total.size, _ENTRY)
-        table["total"] = group.total
-        table["covered"] = group.table.covered
-        table["hit"] = group.hit
-        return table
-
-    def _scratch(self, shape: tuple[int, ...]) -> npt.NDArray[np.void]:
-        """A buffer of the footprint's shape for its cells' entries, reused from pose to pose."""
-        buffer = self._buffers.get(shape)
-        if buffer is None:
-            buffer = self._buffers[shape] = np.empty(shape, _ENTRY)
-        return buffer
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
         entries = table.covered.size
@@ -231,15 +191,6 @@ class Fusion:
             total=np.zeros(entries, dtype=np.float32),
             hit=np.zeros(entries, dtype=bool),
         )
-
-
-def _sector_distance(
-    a: npt.NDArray[np.int16], b: npt.NDArray[np.int16], sectors: int
-) -> npt.NDArray[np.int16]:
-    """How many world sectors apart two IDs are, round the semicircle (0 and the last meet)."""
-    gap = np.abs(a.astype(np.int16) - b)
-    distance: npt.NDArray[np.int16] = np.minimum(gap, sectors - gap)
-    return distance
 
 
 def _group_key(measurement: Measurement, grid: GridGeometry) -> GroupKey:

@@ -102,7 +102,6 @@ class MapView:
         footprints, measurements, parameters); what a flush changes is copied.
         """
         memo: dict[int, object] = {id(fusion.layers): self.layers}
-        memo |= {id(shared): shared for shared in fusion.scratch_space()}
         # The looks grow with the mission and are frozen: a shallow copy (one C call) that
         # the flush may append to, instead of a deep copy visiting every look.
         memo[id(fusion.looks)] = list(fusion.looks)

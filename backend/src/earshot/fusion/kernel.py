@@ -1,0 +1,112 @@
+"""The compiled per-cell kernel: one pass applies a pose's composed change to its window.
+
+Per cell of the window it finds the cell's table entry (the fine lag bin of the cell's
+direction from the pair's axis, plus its range bin), moves the value by the entry's
+change within the entry's bounds, adds the entry's touch increment and, at the cells the
+entry counts as hits, updates the true-triangulation flag, the world sector ID and the
+hit count. Each layer's cell is read and written once, where numpy needs a pass (and a
+temporary window) per step.
+
+Compiled by numba on first use, and cached beside this file (or, where that is not
+writable, in numba's user-wide cache); where no cache can be written it is compiled
+afresh in every process.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TypeVar
+
+import numba
+import numpy as np
+import numpy.typing as npt
+from numba.core.dispatcher import Dispatcher
+
+from earshot.fusion.grid import NO_SECTOR
+
+Function = TypeVar("Function", bound=Callable[..., object])
+
+
+def _compiled(function: Function) -> Dispatcher[Function]:
+    """The function compiled without the GIL, cached on disk where a cache can be written."""
+    try:
+        return numba.njit(cache=True, nogil=True)(function)
+    except RuntimeError:  # numba found no writable cache location
+        return numba.njit(nogil=True)(function)
+
+
+@_compiled
+def apply_pose(
+    value: npt.NDArray[np.float32],
+    touches: npt.NDArray[np.uint16],
+    sector_id: npt.NDArray[np.int16],
+    triangulated: npt.NDArray[np.bool_],
+    hits: npt.NDArray[np.uint16],
+    window: tuple[int, int, int, int],
+    square_origin: tuple[int, int],
+    in_range_columns: npt.NDArray[np.intp],
+    turn_entry: npt.NDArray[np.uint32],
+    direction_step: npt.NDArray[np.uint16],
+    range_bin: npt.NDArray[np.uint8],
+    world_sector: npt.NDArray[np.int16],
+    total: npt.NDArray[np.float32],
+    bounds: tuple[np.float32, np.float32],
+    low: npt.NDArray[np.float32],
+    high: npt.NDArray[np.float32],
+    covered: npt.NDArray[np.bool_],
+    hit: npt.NDArray[np.bool_],
+    world_sectors: int,
+    sector_gap: int,
+) -> None:
+    """Apply one pose's change to the layers' cells in `window` (row0, row1, col0, col1).
+
+    The window's cell (row, col) is cell (row - row0 + square_origin[0], col - col0 +
+    square_origin[1]) of the pair's square (`direction_step`, `range_bin`,
+    `world_sector`), whose row r holds cells within the range in columns
+    `in_range_columns[r, 0]` … `in_range_columns[r, 1]` - 1 only: no reading covers the
+    others, and no sensor model changes a cell it does not cover. A cell's entry is
+    `turn_entry[direction_step] + range_bin`, with `turn_entry` already turned by the
+    pair's axis. Its value becomes clip(value + total[entry], low[entry], high[entry]),
+    or, with empty `low` and `high` (a pose of one reading), clipped to `bounds`;
+    `touches` grows by `covered[entry]`; at `hit` entries the flag is set when the
+    stored sector lies at least `sector_gap` of the `world_sectors` sectors away, then
+    the sector is stored and the hit counted.
+    """
+    row0, row1, col0, col1 = window
+    square_row0, square_col0 = square_origin
+    single = low.size == 0
+    value_min, value_max = bounds
+    for row in range(row0, row1):
+        square_row = row - row0 + square_row0
+        # The row's cells within the range, and within the window, as row slices: the
+        # loop below then indexes from 0 and needs no bounds arithmetic.
+        first = max(in_range_columns[square_row, 0], square_col0)
+        last = min(in_range_columns[square_row, 1], square_col0 + col1 - col0)
+        if last <= first:
+            continue
+        grid_col0 = col0 + first - square_col0
+        grid_cols = slice(grid_col0, grid_col0 + last - first)
+        values, row_touches = value[row, grid_cols], touches[row, grid_cols]
+        directions = direction_step[square_row, first:last]
+        range_bins = range_bin[square_row, first:last]
+        for i in range(last - first):
+            entry = turn_entry[directions[i]] + range_bins[i]
+            cell = values[i] + total[entry]
+            entry_min = value_min if single else low[entry]
+            entry_max = value_max if single else high[entry]
+            if cell < entry_min:
+                cell = entry_min
+            if cell > entry_max:
+                cell = entry_max
+            values[i] = cell
+            row_touches[i] += covered[entry]
+            if hit[entry]:
+                col = grid_col0 + i
+                world = world_sector[square_row, first + i]
+                stored = sector_id[row, col]
+                if stored != NO_SECTOR:
+                    gap = abs(stored - world)
+                    if min(gap, world_sectors - gap) >= sector_gap:
+                        triangulated[row, col] = True
+                sector_id[row, col] = world
+                hits[row, col] += 1
