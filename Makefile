@@ -3,6 +3,9 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(CURDIR)/backend/.venv
+# Bytecode compiled once at install: where Python may not write it (PYTHONDONTWRITEBYTECODE),
+# every process (each test's station, the CLI) would compile numpy, scipy and numba again.
+export UV_COMPILE_BYTECODE := 1
 PYTHON ?= python3
 UV := $(PYTHON) -m uv
 VENV := backend/.venv

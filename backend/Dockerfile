@@ -7,6 +7,7 @@ RUN npm ci && npm run build
 
 FROM python:3.11-slim
 ENV UV_PYTHON_DOWNLOADS=never UV_PROJECT_ENVIRONMENT=/opt/earshot PATH=/opt/earshot/bin:$PATH \
+    UV_COMPILE_BYTECODE=1 \
     EARSHOT_CONSOLE_DIR=/app/frontend/dist
 RUN pip install --no-cache-dir uv
 WORKDIR /app/backend
