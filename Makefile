@@ -3,9 +3,6 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 export UV_PYTHON_DOWNLOADS := never
 export UV_PROJECT_ENVIRONMENT := $(CURDIR)/backend/.venv
-# Bytecode compiled once at install: where Python may not write it (PYTHONDONTWRITEBYTECODE),
-# every process (each test's station, the CLI) would compile numpy, scipy and numba again.
-export UV_COMPILE_BYTECODE := 1
 PYTHON ?= python3
 UV := $(PYTHON) -m uv
 VENV := backend/.venv
@@ -28,9 +25,11 @@ help:
 	@echo "make console build the operator console (Node.js): the station serves it at /"
 	@echo "make e2e     the console's browser tests (Chromium) against a live demo station"
 
+# Bytecode compiled once at install: where Python may not write it (PYTHONDONTWRITEBYTECODE),
+# every process (each test's station, the CLI) would compile numpy, scipy and numba again.
 $(SYNCED): backend/pyproject.toml backend/uv.lock
 	@$(UV) --version >/dev/null 2>&1 || $(PYTHON) -m pip install --quiet --disable-pip-version-check uv
-	cd backend && $(UV) sync --frozen --all-extras --python $(PYTHON) --quiet
+	cd backend && $(UV) sync --frozen --all-extras --compile-bytecode --python $(PYTHON) --quiet
 	@touch $@
 
 setup: $(SYNCED)
