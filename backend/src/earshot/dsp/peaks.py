@@ -185,11 +185,11 @@ def evidence_peaks(
     noise) are barred from the start, so that the first peak is the strongest other.
     """
     max_integer_lag = (evidence.size - 1) // 2
-    lags = np.arange(-max_integer_lag, max_integer_lag + 1, dtype=np.float64)
-    barred = np.zeros(evidence.shape, dtype=bool) if set_aside is None else set_aside.copy()
+    barred = np.zeros(evidence.shape, dtype=bool) if set_aside is None else set_aside
+    # The evidence at the lags still open, -inf at those barred: barring a lag is one write.
+    open_evidence = np.where(barred, -np.inf, evidence)
     found: list[tuple[float, float]] = []
     while len(found) < max_sources:
-        open_evidence = np.where(barred, -np.inf, evidence)
         best = int(np.argmax(open_evidence))
         score = float(open_evidence[best])
         floor = significance_min * noise_deviation
@@ -197,14 +197,20 @@ def evidence_peaks(
             floor = max(floor, secondary_ratio_min * found[0][1])
         if not score >= floor:
             break
-        lag = lags[best]
+        lag = float(best - max_integer_lag)
         if 0 < best < evidence.size - 1:
             left, right = float(evidence[best - 1]), float(evidence[best + 1])
             curvature = left - 2.0 * score + right
             if left <= score >= right and curvature < 0.0:
                 lag += 0.5 * (left - right) / curvature
-        found.append((float(np.clip(lag, -max_lag_samples, max_lag_samples)), score))
-        barred |= positive_lobe(evidence, best) | (np.abs(lags - lag) < 2.0)
+        found.append((min(max(lag, -max_lag_samples), max_lag_samples), score))
+        low, high = positive_lobe_span(evidence, best)
+        open_evidence[low:high] = -np.inf
+        # The parabola moves the peak by half a lag at most: the lags within 2 of it
+        # lie within 3 of the best.
+        for index in range(max(0, best - 3), min(evidence.size, best + 4)):
+            if abs((index - max_integer_lag) - lag) < 2.0:
+                open_evidence[index] = -np.inf
     return tuple(found)
 
 
@@ -214,16 +220,22 @@ def positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:
     A source whose energy sits low in the band (a voice) has a wider main lobe than the
     flat-band model subtracted for it; its shoulders must not pass for other sources.
     """
+    low, high = positive_lobe_span(evidence, peak)
     lobe = np.zeros(evidence.shape, dtype=bool)
-    positive = evidence > 0
+    lobe[low:high] = True
+    return lobe
+
+
+def positive_lobe_span(evidence: RealArray, peak: int) -> tuple[int, int]:
+    """The first and past-the-last lag index of `positive_lobe`."""
+    positive = (evidence > 0).tolist()
     low = peak
     while low > 0 and positive[low - 1]:
         low -= 1
     high = peak
-    while high < evidence.size - 1 and positive[high + 1]:
+    while high < len(positive) - 1 and positive[high + 1]:
         high += 1
-    lobe[low : high + 1] = True
-    return lobe
+    return low, high + 1
 
 
 @lru_cache(maxsize=32)

@@ -152,10 +152,11 @@ def _with_window_detections(
     )
     max_integer_lag = (mean.evidence.size - 1) // 2
     detections = []
+    barred_at = barred.tolist()
     for window in windows:
         if window.peak_lags_samples:
             lag, score = window.peak_lags_samples[0], window.peak_scores[0]
-            if not barred[_index(lag, max_integer_lag)]:
+            if not barred_at[_index(lag, max_integer_lag)]:
                 detections.append((lag, score / max(window.noise_deviation, 1e-12)))
     agreeing = [
         sum(abs(other - lag) <= WINDOW_AGREEMENT_SAMPLES for other, _ in detections)
@@ -222,7 +223,7 @@ def _mean_reading(
 ) -> Measurement:
     """The readings' mean evidence, its noise deviation, its peaks and mean energy."""
     loud = readings
-    evidence = np.mean([m.evidence for m in loud], axis=0).astype(np.float32)
+    evidence = mean_evidence(loud)
     deviation = math.sqrt(sum(m.noise_deviation**2 for m in loud)) / len(loud)
     peaks = evidence_peaks(
         evidence,
@@ -242,3 +243,15 @@ def _mean_reading(
         peak_lags_samples=tuple(lag for lag, _ in peaks),
         peak_scores=tuple(score for _, score in peaks),
     )
+
+
+def mean_evidence(readings: list[Measurement]) -> RealArray:
+    """The readings' mean evidence, as float32.
+
+    `np.mean` along the readings without its argument handling: the same sum of the
+    stacked evidence, and the same division.
+    """
+    total = np.add.reduce(np.asarray([m.evidence for m in readings]), axis=0)
+    np.true_divide(total, np.intp(len(readings)), out=total, casting="unsafe")
+    mean: RealArray = total.astype(np.float32, copy=False)
+    return mean
