@@ -98,12 +98,20 @@ class EgoNoiseTracker:
 
     def _is_ego(self, lag: float, history: deque[PoseLags]) -> bool:
         tolerance = self.params.ego_lag_tolerance_samples
-        members = []
-        for pose in history:
-            near = [other for other in pose.lags_samples if abs(other - lag) <= tolerance]
-            if near:
-                members.append((pose, min(near, key=lambda other: abs(other - lag))))
         needed = max(self.params.ego_poses_min, math.ceil(self.params.ego_share_min * len(history)))
+        members: list[tuple[PoseLags, float]] = []
+        for seen, pose in enumerate(history):
+            if len(members) + len(history) - seen < needed:
+                return False  # too few poses left to hold it
+            # The pose's lag nearest to this one within the tolerance (the first of equals).
+            nearest: float | None = None
+            nearest_gap = tolerance
+            for other in pose.lags_samples:
+                gap = abs(other - lag)
+                if gap <= tolerance and (nearest is None or gap < nearest_gap):
+                    nearest, nearest_gap = other, gap
+            if nearest is not None:
+                members.append((pose, nearest))
         if len(members) < needed:
             return False
         return not explained_by_one_place(members, tolerance, self.params.reliable_range_m)
