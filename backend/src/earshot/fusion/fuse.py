@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
+from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.egonoise import EgoNoiseTracker
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
@@ -41,6 +42,9 @@ class _PoseGroup:
     """Readings from one pose, composed: cell ↦ clip(cell + total, low, high) per entry."""
 
     key: GroupKey
+    robot: str
+    pair: PairGeometry
+    """The robot's and the pair of the pose's first reading."""
     footprint: Footprint
     table: LagTable
     total: npt.NDArray[np.float32]
@@ -82,9 +86,13 @@ class Fusion:
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
-        key = _group_key(measurement, self.layers.geometry)
+        group = self._group
+        if group is not None and (measurement.robot, measurement.pair) == (group.robot, group.pair):
+            key = group.key  # the pose's first pair again (a robot standing still): its key
+        else:
+            key = _group_key(measurement, self.layers.geometry)
         changed = EMPTY_RECT
-        if self._group is None or self._group.key != key:
+        if group is None or group.key != key:
             changed = self.flush()
             # The key holds what the table depends on: the pose's readings share it.
             table = lag_table(
@@ -93,9 +101,9 @@ class Fusion:
                 self.params.focus_half_angle_rad,
                 self.params.reliable_range_m,
             )
-            self._group = self._open_group(key, measurement, table)
+            group = self._group = self._open_group(key, measurement, table)
         if self.model.pose_mean:
-            self._group.pending.append(measurement)
+            group.pending.append(measurement)
             return changed
         self._compose(measurement)
         return changed
@@ -184,6 +192,8 @@ class Fusion:
         entries = table.covered.size
         return _PoseGroup(
             key=key,
+            robot=measurement.robot,
+            pair=measurement.pair,
             footprint=footprint(
                 measurement.pair, table, self.layers.geometry, self.params.reliable_range_m
             ),
