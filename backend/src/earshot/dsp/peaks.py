@@ -14,6 +14,7 @@ before the next peak is sought.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -206,12 +207,20 @@ def evidence_peaks(
         found.append((min(max(lag, -max_lag_samples), max_lag_samples), score))
         low, high = positive_lobe_span(evidence, best)
         open_evidence[low:high] = -np.inf
-        # The parabola moves the peak by half a lag at most: the lags within 2 of it
-        # lie within 3 of the best.
-        for index in range(max(0, best - 3), min(evidence.size, best + 4)):
-            if abs((index - max_integer_lag) - lag) < 2.0:
-                open_evidence[index] = -np.inf
+        open_evidence[lags_within(lag, 2.0, max_integer_lag)] = -np.inf
     return tuple(found)
+
+
+def lags_within(lag: float, within: float, max_integer_lag: int) -> list[int]:
+    """The indices of the integer lags -K … K closer than `within` (finite) to `lag`.
+
+    As `np.abs(lags - lag) < within` decides it over every lag, asked of the few near.
+    """
+    if not math.isfinite(lag):
+        return []
+    low = max(0, math.floor(lag - within) + max_integer_lag - 1)
+    high = min(2 * max_integer_lag, math.ceil(lag + within) + max_integer_lag + 1)
+    return [i for i in range(low, high + 1) if abs((i - max_integer_lag) - lag) < within]
 
 
 def positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:

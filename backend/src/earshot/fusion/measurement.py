@@ -17,7 +17,12 @@ import numpy.typing as npt
 
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
-from earshot.dsp.peaks import band_main_lobe_half_width, evidence_peaks, positive_lobe
+from earshot.dsp.peaks import (
+    band_main_lobe_half_width,
+    evidence_peaks,
+    lags_within,
+    positive_lobe,
+)
 from earshot.dsp.spectra import RealArray
 from earshot.params import Parameters
 from earshot.poses import PoseTable
@@ -189,10 +194,9 @@ def _index(lag: float, max_integer_lag: int) -> int:
 def _near(evidence: RealArray, lags: tuple[float, ...], within: float) -> npt.NDArray[np.bool_]:
     """The integer lags closer than `within` to any of `lags`."""
     max_integer_lag = (evidence.size - 1) // 2
-    integer_lags = np.arange(-max_integer_lag, max_integer_lag + 1)
     near = np.zeros(evidence.shape, dtype=bool)
     for lag in lags:
-        near |= np.abs(integer_lags - lag) < within
+        near[lags_within(lag, within, max_integer_lag)] = True
     return near
 
 
@@ -210,8 +214,8 @@ def lobe(evidence: npt.NDArray[np.floating], lag: float) -> npt.NDArray[np.bool_
     """
     max_integer_lag = (evidence.size - 1) // 2
     nearest = int(np.clip(round(lag) + max_integer_lag, 0, evidence.size - 1))
-    lags = np.arange(-max_integer_lag, max_integer_lag + 1)
-    mask: npt.NDArray[np.bool_] = positive_lobe(evidence, nearest) | (np.abs(lags - lag) < 2.0)
+    mask = positive_lobe(evidence, nearest)
+    mask[lags_within(lag, 2.0, max_integer_lag)] = True
     return mask
 
 
