@@ -144,7 +144,9 @@ class Fusion:
         """Take measurements in order and apply the last pose; returns every changed cell."""
         changed = EMPTY_RECT
         for measurement in measurements:
-            changed = changed.union(self.add(measurement))
+            rect = self.add(measurement)
+            if rect is not EMPTY_RECT:  # most readings close no pose
+                changed = changed.union(rect)
         return changed.union(self.flush())
 
     def flush(self) -> Rect:
