@@ -32,6 +32,9 @@ FINE_BINS_PER_LAG = 4
 RANGE_BINS = 32
 """Table resolution along the range, over 0 … D."""
 
+RANGE_BIN_BITS = 8
+"""A footprint's packed cell holds its direction step above its range bin's bits."""
+
 AXIS_STEPS = 7200
 AXIS_STEP_RAD = math.tau / AXIS_STEPS
 """Pair axes (and cell directions) are snapped to 0.05°: below 0.03 sample of lag for 20 cm."""
@@ -116,30 +119,30 @@ class Footprint:
     """The cells of the grid one pose's reading reaches.
 
     `rect` is the window of the grid, and `square_origin` the (row, column) of the pair's
-    square around its cell where the window starts. Per square cell: its direction from
-    the pair (`direction_step`, in axis steps in the map frame), its `range_bin` and its
-    world angular sector ID (`world_sector`, over the semicircle); per square row, the
-    first and past-the-last column of the cells within the range (`in_range_columns`).
+    square around its cell where the window starts. Per square cell, `direction_range`
+    packs its direction from the pair (in axis steps in the map frame) above its range
+    bin's `RANGE_BIN_BITS` (one look-up per cell), and `world_sector` holds its
+    world angular sector ID (over the semicircle); per square row, `in_range_columns`
+    holds the first and past-the-last column of the cells within the range.
     `turn_entry[d]` is the table entry at range bin 0 of the map direction d, already
-    turned by the pair's axis, so a cell's entry is `turn_entry[direction_step] +
-    range_bin`: the kernel computes it as it goes (`kernel.apply_pose`), and a new
-    heading costs no pass.
+    turned by the pair's axis, so a cell's entry is `turn_entry[direction] + range bin`:
+    the kernel computes it as it goes (`kernel.apply_pose`), and a new heading costs no
+    pass.
     """
 
     rect: Rect
     square_origin: tuple[int, int]
     in_range_columns: npt.NDArray[np.intp]
     turn_entry: EntryArray
-    direction_step: npt.NDArray[np.uint16]
-    range_bin: npt.NDArray[np.uint8]
+    direction_range: npt.NDArray[np.uint32]
     world_sector: npt.NDArray[np.int16]
 
 
 def footprint(pair: PairGeometry, table: LagTable, grid: GridGeometry, range_m: float) -> Footprint:
     """The footprint of a pair placed in the map frame, clipped to the grid."""
     row, col = grid.cell_of(*pair.center_m)
-    direction_step, range_bin, in_range_columns = _offsets(grid.cell_m, range_m)
-    reach = direction_step.shape[0] // 2
+    direction_range, in_range_columns = _offsets(grid.cell_m, range_m)
+    reach = direction_range.shape[0] // 2
     rect = Rect(
         max(0, row - reach),
         min(grid.height, row + reach + 1),
@@ -157,8 +160,7 @@ def footprint(pair: PairGeometry, table: LagTable, grid: GridGeometry, range_m: 
         (rect.row0 - (row - reach), rect.col0 - (col - reach)),
         in_range_columns,
         turn_entry,
-        direction_step,
-        range_bin,
+        direction_range,
         _world_sectors(grid.cell_m, range_m, table.world_sectors),
     )
 
@@ -187,30 +189,27 @@ def _fine_bin_of_turn(max_lag_samples: float) -> IntArray:
 
 
 @lru_cache(maxsize=8)
-def _offsets(
-    cell_m: float, range_m: float
-) -> tuple[npt.NDArray[np.uint16], npt.NDArray[np.uint8], npt.NDArray[np.intp]]:
-    """Direction (in axis steps) and range bin of every cell of the square around a cell.
+def _offsets(cell_m: float, range_m: float) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.intp]]:
+    """Direction (in axis steps) and range bin, packed, of every cell of the square around a cell.
 
     Rows are y (growing upwards) and columns x, as in the grid; cells beyond the range,
     and the centre cell itself, get range bin `RANGE_BINS`. Also, per row, the first and
     past-the-last column of the cells within the range (the centre cell among them).
     """
     distance, direction = _distances_and_directions(cell_m, range_m)
-    direction_step = (np.rint(direction / AXIS_STEP_RAD).astype(np.int64) % AXIS_STEPS).astype(
-        np.uint16
-    )
-    range_bin = np.minimum(distance / range_m * RANGE_BINS, RANGE_BINS - 1).astype(np.uint8)
+    direction_step = np.rint(direction / AXIS_STEP_RAD).astype(np.int64) % AXIS_STEPS
+    range_bin = np.minimum(distance / range_m * RANGE_BINS, RANGE_BINS - 1).astype(np.int64)
     range_bin[(distance <= 0) | (distance > range_m)] = RANGE_BINS
+    direction_range = ((direction_step << RANGE_BIN_BITS) | range_bin).astype(np.uint32)
     in_range = distance <= range_m
     in_range_columns = np.zeros((distance.shape[0], 2), dtype=np.intp)
     for row, columns in enumerate(in_range):
         inside = np.flatnonzero(columns)
         if inside.size:
             in_range_columns[row] = inside[0], inside[-1] + 1
-    for table in (direction_step, range_bin, in_range_columns):
-        table.setflags(write=False)
-    return direction_step, range_bin, in_range_columns
+    direction_range.setflags(write=False)
+    in_range_columns.setflags(write=False)
+    return direction_range, in_range_columns
 
 
 @lru_cache(maxsize=8)

@@ -22,7 +22,10 @@ import numpy as np
 import numpy.typing as npt
 from numba.core.dispatcher import Dispatcher
 
+from earshot.fusion.footprint import RANGE_BIN_BITS
 from earshot.fusion.grid import NO_SECTOR
+
+RANGE_BIN_MASK = (1 << RANGE_BIN_BITS) - 1
 
 Function = TypeVar("Function", bound=Callable[..., object])
 
@@ -46,8 +49,7 @@ def apply_pose(
     square_origin: tuple[int, int],
     in_range_columns: npt.NDArray[np.intp],
     turn_entry: npt.NDArray[np.uint32],
-    direction_step: npt.NDArray[np.uint16],
-    range_bin: npt.NDArray[np.uint8],
+    direction_range: npt.NDArray[np.uint32],
     world_sector: npt.NDArray[np.int16],
     total: npt.NDArray[np.float32],
     bounds: tuple[np.float32, np.float32],
@@ -61,11 +63,11 @@ def apply_pose(
     """Apply one pose's change to the layers' cells in `window` (row0, row1, col0, col1).
 
     The window's cell (row, col) is cell (row - row0 + square_origin[0], col - col0 +
-    square_origin[1]) of the pair's square (`direction_step`, `range_bin`,
-    `world_sector`), whose row r holds cells within the range in columns
+    square_origin[1]) of the pair's square (`direction_range`: direction step above the
+    range bin's bits, and `world_sector`), whose row r holds cells within the range in columns
     `in_range_columns[r, 0]` … `in_range_columns[r, 1]` - 1 only: no reading covers the
     others, and no sensor model changes a cell it does not cover. A cell's entry is
-    `turn_entry[direction_step] + range_bin`, with `turn_entry` already turned by the
+    `turn_entry[direction step] + range bin`, with `turn_entry` already turned by the
     pair's axis. Its value becomes clip(value + total[entry], low[entry], high[entry]),
     or, with empty `low` and `high` (a pose of one reading), clipped to `bounds`;
     `touches` grows by `covered[entry]`; at `hit` entries the flag is set when the
@@ -87,10 +89,9 @@ def apply_pose(
         grid_col0 = col0 + first - square_col0
         grid_cols = slice(grid_col0, grid_col0 + last - first)
         values, row_touches = value[row, grid_cols], touches[row, grid_cols]
-        directions = direction_step[square_row, first:last]
-        range_bins = range_bin[square_row, first:last]
+        cells = direction_range[square_row, first:last]
         for i in range(last - first):
-            entry = turn_entry[directions[i]] + range_bins[i]
+            entry = turn_entry[cells[i] >> RANGE_BIN_BITS] + (cells[i] & RANGE_BIN_MASK)
             cell = values[i] + total[entry]
             entry_min = value_min if single else low[entry]
             entry_max = value_max if single else high[entry]
