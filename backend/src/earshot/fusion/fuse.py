@@ -27,7 +27,7 @@ from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.egonoise import EgoNoiseTracker
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
-from earshot.fusion.kernel import apply_pose
+from earshot.fusion.kernel import apply_pose, compose_reading
 from earshot.fusion.measurement import Measurement, pose_reading
 from earshot.fusion.sensor_models import SENSOR_MODELS
 from earshot.params import Parameters
@@ -116,14 +116,15 @@ class Fusion:
             self.counts.ignored += 1
             return
         group = self._group
-        if group.readings == 1:
-            # A second reading: the bounds of the first, composed with the model's.
-            group.low = np.clip(self._low + group.total, self._low, self._high)
-            group.high = np.clip(self._high + group.total, self._low, self._high)
-        group.total += change.delta
-        if group.readings >= 1:
-            np.clip(group.low + change.delta, self._low, self._high, out=group.low)
-            np.clip(group.high + change.delta, self._low, self._high, out=group.high)
+        if group.readings == 0:
+            group.total += change.delta
+        else:
+            if group.readings == 1:
+                # A second reading: the bounds, till now the model's own, become per entry.
+                group.low, group.high = np.empty_like(group.total), np.empty_like(group.total)
+            compose_reading(
+                group.total, group.low, group.high, change.delta, self._bounds, group.readings == 1
+            )
         group.hit |= change.hit
         group.readings += 1
         if measurement.detected and change.hit.any():

@@ -39,6 +39,43 @@ def _compiled(function: Function) -> Dispatcher[Function]:
 
 
 @_compiled
+def clip(value: np.float32, low: np.float32, high: np.float32) -> np.float32:
+    """`np.clip` of one value, as numpy decides it (a NaN, or a value equal to a bound, stays)."""
+    if value < low:
+        value = low
+    if value > high:
+        value = high
+    return value
+
+
+@_compiled
+def compose_reading(
+    total: npt.NDArray[np.float32],
+    low: npt.NDArray[np.float32],
+    high: npt.NDArray[np.float32],
+    delta: npt.NDArray[np.float32],
+    bounds: tuple[np.float32, np.float32],
+    second: bool,
+) -> None:
+    """Fold a further reading's `delta` into a pose's composed change, per table entry.
+
+    A pose's readings compose to cell ↦ clip(cell + total, low, high): the reading adds
+    `delta` to `total` and moves `low` and `high` by it, within the model's `bounds`.
+    At the `second` reading, `low` and `high` are first made from the first reading's
+    `total` (its bounds are the model's own).
+    """
+    value_min, value_max = bounds
+    for entry in range(total.size):
+        before = total[entry]
+        entry_low = clip(value_min + before, value_min, value_max) if second else low[entry]
+        entry_high = clip(value_max + before, value_min, value_max) if second else high[entry]
+        change = delta[entry]
+        total[entry] = before + change
+        low[entry] = clip(entry_low + change, value_min, value_max)
+        high[entry] = clip(entry_high + change, value_min, value_max)
+
+
+@_compiled
 def apply_pose(
     value: npt.NDArray[np.float32],
     touches: npt.NDArray[np.uint16],
@@ -93,12 +130,12 @@ def apply_pose(
         for i in range(last - first):
             entry = turn_entry[cells[i] >> RANGE_BIN_BITS] + (cells[i] & RANGE_BIN_MASK)
             cell = values[i] + total[entry]
-            entry_min = value_min if single else low[entry]
-            entry_max = value_max if single else high[entry]
-            if cell < entry_min:
-                cell = entry_min
-            if cell > entry_max:
-                cell = entry_max
+            if single:
+                cell = clip(cell, value_min, value_max)
+            else:  # np.maximum, then np.minimum: a NaN stays, a bound equal to it is taken
+                entry_min, entry_max = low[entry], high[entry]
+                cell = cell if cell > entry_min or cell != cell else entry_min
+                cell = cell if cell < entry_max or cell != cell else entry_max
             values[i] = cell
             row_touches[i] += covered[entry]
             if hit[entry]:
