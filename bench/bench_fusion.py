@@ -7,7 +7,9 @@ live parameter change costs), and the floor set by memory traffic: the same byte
 update of one pose touches, moved by bare numpy copies over the same footprint (one
 window, so cache-warm: a floor, not a reachable rate). Both for windows whose evidence
 holds the peaks they claim and for the old synthetic windows that claim peaks their
-evidence does not hold (see `mission`).
+evidence does not hold (see `mission`). Then what bounds the rate: per pose of the
+moving robot, the time in the compiled per-cell kernel (its calls replayed alone) and
+the time in Python around it.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from rich.table import Table
 
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import evidence_peaks
+from earshot.fusion import fuse
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
@@ -103,6 +106,31 @@ def fuse_seconds(measurements: list[Measurement], params: Parameters) -> float:
     return time.process_time() - start
 
 
+def kernel_seconds(measurements: list[Measurement], params: Parameters) -> tuple[float, int]:
+    """CPU seconds the compiled per-cell kernel alone takes for the measurements' poses.
+
+    The kernel's calls of one fusion are recorded, then replayed (on the same layers).
+    Returns those seconds and the number of poses.
+    """
+    calls: list[tuple[object, ...]] = []
+    namespace = vars(fuse)  # where Fusion.flush finds the kernel
+    kernel = namespace["apply_pose"]
+
+    def recording(*arguments: object) -> None:
+        calls.append(arguments)
+        kernel(*arguments)
+
+    namespace["apply_pose"] = recording
+    try:
+        Fusion(GRID, params).add_all(measurements)
+    finally:
+        namespace["apply_pose"] = kernel
+    start = time.process_time()
+    for arguments in calls:
+        kernel(*arguments)
+    return time.process_time() - start, len(calls)
+
+
 def memory_floor_s(poses: int) -> float:
     """Seconds that bare numpy copies need for the bytes one pose's update touches, × poses.
 
@@ -149,12 +177,14 @@ def main() -> None:
     ):
         table.add_column(column, justify="right")
     floor_s = memory_floor_s(rate_count // 4)
+    bounds = []
     for held in (True, False):
         stop_and_listen = mission(refuse_count, 8, held=held)
         moving = mission(rate_count // 4, 1, seed=2, held=held)
         for model in args.models.split(","):
             params = Parameters(sensor_model=model, reliable_range_m=RANGE_M)  # type: ignore[arg-type]
-            fuse_seconds(stop_and_listen[:800], params)  # warm the footprint caches' code paths
+            # Warm the caches and compile the kernels (or load them from numba's cache).
+            fuse_seconds(stop_and_listen[:800], params)
             stop_rate = rate_count / fuse_seconds(stop_and_listen[:rate_count], params)
             moving_s = fuse_seconds(moving, params)
             refuse_s = fuse_seconds(stop_and_listen, params)
@@ -167,7 +197,17 @@ def main() -> None:
                 f"{len(moving) / floor_s:,.0f}",
                 f"{floor_s / moving_s:.2f}",
             )
+            if held:
+                kernel_s, poses = kernel_seconds(moving, params)
+                bounds.append(
+                    f"{model}: {kernel_s / poses * 1e6:.0f} µs in the compiled kernel, "
+                    f"{(moving_s - kernel_s) / poses * 1e6:.0f} µs in Python around it"
+                )
     console.print(table)
+    console.print(
+        "what bounds it, per pose (peaks held, moving; the floor's copies take"
+        f" {floor_s / (rate_count // 4) * 1e6:.0f} µs): " + "; ".join(bounds)
+    )
     console.print(
         "aims: 20,000 measurements/s on one core; a 100,000-measurement re-fuse under 2 s"
     )
