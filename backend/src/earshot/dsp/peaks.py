@@ -191,7 +191,7 @@ def evidence_peaks(
     open_evidence = np.where(barred, -np.inf, evidence)
     found: list[tuple[float, float]] = []
     while len(found) < max_sources:
-        best = int(np.argmax(open_evidence))
+        best = int(open_evidence.argmax())
         score = float(open_evidence[best])
         floor = significance_min * noise_deviation
         if found:
@@ -207,20 +207,26 @@ def evidence_peaks(
         found.append((min(max(lag, -max_lag_samples), max_lag_samples), score))
         low, high = positive_lobe_span(evidence, best)
         open_evidence[low:high] = -np.inf
-        open_evidence[lags_within(lag, 2.0, max_integer_lag)] = -np.inf
+        low, high = lags_within(lag, 2.0, max_integer_lag)
+        open_evidence[low:high] = -np.inf
     return tuple(found)
 
 
-def lags_within(lag: float, within: float, max_integer_lag: int) -> list[int]:
-    """The indices of the integer lags -K … K closer than `within` (finite) to `lag`.
+def lags_within(lag: float, within: float, max_integer_lag: int) -> tuple[int, int]:
+    """The first and past-the-last index of the integer lags -K … K closer than `within`.
 
-    As `np.abs(lags - lag) < within` decides it over every lag, asked of the few near.
+    As `np.abs(lags - lag) < within` decides it over every lag (`within` finite), asked
+    of the few near: the difference grows with the lag, so those lags are contiguous.
     """
     if not math.isfinite(lag):
-        return []
+        return 0, 0
     low = max(0, math.floor(lag - within) + max_integer_lag - 1)
     high = min(2 * max_integer_lag, math.ceil(lag + within) + max_integer_lag + 1)
-    return [i for i in range(low, high + 1) if abs((i - max_integer_lag) - lag) < within]
+    while low <= high and not abs((low - max_integer_lag) - lag) < within:
+        low += 1
+    while high >= low and not abs((high - max_integer_lag) - lag) < within:
+        high -= 1
+    return low, max(low, high + 1)
 
 
 def positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:

@@ -196,7 +196,8 @@ def _near(evidence: RealArray, lags: tuple[float, ...], within: float) -> npt.ND
     max_integer_lag = (evidence.size - 1) // 2
     near = np.zeros(evidence.shape, dtype=bool)
     for lag in lags:
-        near[lags_within(lag, within, max_integer_lag)] = True
+        low, high = lags_within(lag, within, max_integer_lag)
+        near[low:high] = True
     return near
 
 
@@ -215,7 +216,8 @@ def lobe(evidence: npt.NDArray[np.floating], lag: float) -> npt.NDArray[np.bool_
     max_integer_lag = (evidence.size - 1) // 2
     nearest = int(np.clip(round(lag) + max_integer_lag, 0, evidence.size - 1))
     mask = positive_lobe(evidence, nearest)
-    mask[lags_within(lag, 2.0, max_integer_lag)] = True
+    low, high = lags_within(lag, 2.0, max_integer_lag)
+    mask[low:high] = True
     return mask
 
 
