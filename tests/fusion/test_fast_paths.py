@@ -1,0 +1,175 @@
+"""The fast paths of pose readings and of the compiled kernels against plain numpy.
+
+Each must give numpy's result bit for bit: `lags_within` the mask numpy computes over
+every lag, `mean_evidence` `np.mean`, `evidence_peaks` its straightforward form (a new
+mask and `np.where` per peak), the kernels' clamps `np.clip` and `np.maximum` /
+`np.minimum`, NaN, infinities, signed zeros and values equal to a bound included (a
+NaN's payload aside, which the compiler may take from either operand).
+"""
+
+import numpy as np
+import pytest
+
+from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import evidence_peaks, lags_within, positive_lobe
+from earshot.fusion.kernel import apply_pose, clip, compose_reading
+from earshot.fusion.measurement import Measurement, mean_evidence
+
+SPECIAL = np.array([np.nan, 0.0, -0.0, np.inf, -np.inf, 1.5, -2.0, 3.0], dtype=np.float32)
+BOUNDS = [(-2.0, 3.0), (0.0, 3.0), (-2.0, 0.0), (-0.0, 1.0)]
+
+
+def _same(got: np.ndarray, expected: np.ndarray) -> bool:
+    """NaN at the same places and, elsewhere, the same bits (signed zeros told apart)."""
+    nan = np.isnan(expected)
+    return bool((np.isnan(got) == nan).all()) and got[~nan].tobytes() == expected[~nan].tobytes()
+
+
+def _reference_evidence_peaks(
+    evidence: np.ndarray,
+    noise_deviation: float,
+    max_lag_samples: float,
+    significance_min: float,
+    max_sources: int,
+    secondary_ratio_min: float,
+    set_aside: np.ndarray | None = None,
+) -> tuple[tuple[float, float], ...]:
+    max_integer_lag = (evidence.size - 1) // 2
+    lags = np.arange(-max_integer_lag, max_integer_lag + 1, dtype=np.float64)
+    barred = np.zeros(evidence.shape, dtype=bool) if set_aside is None else set_aside.copy()
+    found: list[tuple[float, float]] = []
+    while len(found) < max_sources:
+        open_evidence = np.where(barred, -np.inf, evidence)
+        best = int(np.argmax(open_evidence))
+        score = float(open_evidence[best])
+        floor = significance_min * noise_deviation
+        if found:
+            floor = max(floor, secondary_ratio_min * found[0][1])
+        if not score >= floor:
+            break
+        lag = lags[best]
+        if 0 < best < evidence.size - 1:
+            left, right = float(evidence[best - 1]), float(evidence[best + 1])
+            curvature = left - 2.0 * score + right
+            if left <= score >= right and curvature < 0.0:
+                lag += 0.5 * (left - right) / curvature
+        found.append((float(np.clip(lag, -max_lag_samples, max_lag_samples)), score))
+        barred |= positive_lobe(evidence, best) | (np.abs(lags - lag) < 2.0)
+    return tuple(found)
+
+
+def test_lags_within_is_numpys_mask() -> None:
+    rng = np.random.default_rng(1)
+    for _ in range(3000):
+        k = int(rng.integers(1, 40))
+        lag = float(rng.choice([rng.uniform(-k - 4, k + 4), rng.integers(-k, k + 1) + 0.5]))
+        within = float(rng.choice([2.0, 1.5, rng.uniform(0.01, 9.0)]))
+        mask = np.abs(np.arange(-k, k + 1) - lag) < within
+        low, high = lags_within(lag, within, k)
+        got = np.zeros(mask.shape, dtype=bool)
+        got[low:high] = True
+        np.testing.assert_array_equal(got, mask)
+    assert lags_within(float("nan"), 2.0, 5) == (0, 0)
+
+
+def test_mean_evidence_is_np_mean() -> None:
+    rng = np.random.default_rng(2)
+    pair = PairGeometry(0.2, 0.0, (0.0, 0.0), 48000.0, 343.0)
+    for trial in range(500):
+        group = []
+        for scale in 10.0 ** rng.uniform(-3, 3, int(rng.integers(1, 12))):
+            evidence = (rng.normal(0.0, 1.0, 57) * scale).astype(np.float32)
+            if trial % 3 == 0:
+                evidence[rng.random(57) < 0.3] = -0.0
+            group.append(Measurement("r1", 0.0, pair, -30.0, evidence, 0.05, (), ()))
+        expected = np.mean([m.evidence for m in group], axis=0).astype(np.float32)
+        assert mean_evidence(group).tobytes() == expected.tobytes()
+
+
+def test_evidence_peaks_are_the_straightforward_search() -> None:
+    rng = np.random.default_rng(3)
+    for trial in range(2000):
+        n = 57 if trial % 3 else int(rng.integers(3, 120)) | 1
+        evidence = rng.normal(0.0, 0.05, n).astype(np.float32)
+        for _ in range(int(rng.integers(0, 4))):
+            centre = rng.uniform(-(n // 2), n // 2)
+            width = rng.uniform(0.5, 3.0)
+            lobe = np.exp(-(((np.arange(n) - n // 2 - centre) / width) ** 2))
+            evidence += (rng.uniform(0.0, 1.0) * lobe).astype(np.float32)
+        if trial % 11 == 0:
+            evidence = np.round(evidence * 20) / 20  # ties
+        set_aside = None if trial % 4 else rng.random(n) < 0.2
+        arguments = (
+            evidence,
+            0.05,
+            (n // 2) * rng.uniform(0.95, 1.02),
+            rng.uniform(0.0, 6.0),
+            int(rng.integers(1, 5)),
+            rng.uniform(0.0, 0.9),
+        )
+        assert evidence_peaks(*arguments, set_aside) == _reference_evidence_peaks(
+            *arguments, set_aside
+        )
+
+
+@pytest.mark.parametrize(("low", "high"), BOUNDS)
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+def test_the_kernels_clamp_as_numpy_does(low: float, high: float) -> None:
+    rng = np.random.default_rng(4)
+    bounds = np.float32(low), np.float32(high)
+    values = np.concatenate([SPECIAL, np.array([low, high], dtype=np.float32)])
+    clipped = np.array([clip(value, *bounds) for value in values], dtype=np.float32)
+    assert _same(clipped, np.clip(values, low, high))
+
+    # A pose's readings composed, as fuse.py did it with numpy.
+    total = rng.choice(values, 300).astype(np.float32)
+    deltas = [rng.choice(values, 300).astype(np.float32) for _ in range(3)]
+    expected_total = total.copy()
+    expected_low = np.clip(low + expected_total, low, high)
+    expected_high = np.clip(high + expected_total, low, high)
+    for delta in deltas:
+        expected_total += delta
+        np.clip(expected_low + delta, low, high, out=expected_low)
+        np.clip(expected_high + delta, low, high, out=expected_high)
+    entry_low, entry_high = np.empty_like(total), np.empty_like(total)
+    for index, delta in enumerate(deltas):
+        compose_reading(total, entry_low, entry_high, delta, bounds, index == 0)
+    assert _same(total, expected_total)
+    assert _same(entry_low, expected_low)
+    assert _same(entry_high, expected_high)
+
+    # The window's clamp: np.clip for one reading, np.maximum then np.minimum for more.
+    side, entries = 32, 50
+    for single in (True, False):
+        value = rng.choice(values, (side, side)).astype(np.float32)
+        change = rng.choice(values, entries).astype(np.float32)
+        entry_low = np.zeros(0, np.float32) if single else rng.choice(values, entries)
+        entry_high = np.zeros(0, np.float32) if single else rng.choice(values, entries)
+        entry = rng.integers(0, entries, (side, side))
+        moved = value + change[entry]
+        if single:
+            expected = np.clip(moved, low, high)
+        else:
+            expected = np.minimum(np.maximum(moved, entry_low[entry]), entry_high[entry])
+        apply_pose(
+            value,
+            np.zeros((side, side), np.uint16),
+            np.full((side, side), -1, np.int16),
+            np.zeros((side, side), bool),
+            np.zeros((side, side), np.uint16),
+            (0, side, 0, side),
+            (0, 0),
+            np.tile(np.array([0, side], dtype=np.intp), (side, 1)),
+            np.zeros(1, np.uint32),  # direction 0: a cell's entry is its range bin
+            entry.astype(np.uint32),
+            np.zeros((side, side), np.int16),
+            change,
+            bounds,
+            np.asarray(entry_low, dtype=np.float32),
+            np.asarray(entry_high, dtype=np.float32),
+            np.ones(entries, bool),
+            np.zeros(entries, bool),
+            24,
+            2,
+        )
+        assert _same(value, expected)
