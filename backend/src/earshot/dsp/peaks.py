@@ -14,6 +14,7 @@ before the next peak is sought.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -185,27 +186,47 @@ def evidence_peaks(
     noise) are barred from the start, so that the first peak is the strongest other.
     """
     max_integer_lag = (evidence.size - 1) // 2
-    lags = np.arange(-max_integer_lag, max_integer_lag + 1, dtype=np.float64)
-    barred = np.zeros(evidence.shape, dtype=bool) if set_aside is None else set_aside.copy()
+    barred = np.zeros(evidence.shape, dtype=bool) if set_aside is None else set_aside
+    # The evidence at the lags still open, -inf at those barred: barring a lag is one write.
+    open_evidence = np.where(barred, -np.inf, evidence)
     found: list[tuple[float, float]] = []
     while len(found) < max_sources:
-        open_evidence = np.where(barred, -np.inf, evidence)
-        best = int(np.argmax(open_evidence))
+        best = int(open_evidence.argmax())
         score = float(open_evidence[best])
         floor = significance_min * noise_deviation
         if found:
             floor = max(floor, secondary_ratio_min * found[0][1])
         if not score >= floor:
             break
-        lag = lags[best]
+        lag = float(best - max_integer_lag)
         if 0 < best < evidence.size - 1:
             left, right = float(evidence[best - 1]), float(evidence[best + 1])
             curvature = left - 2.0 * score + right
             if left <= score >= right and curvature < 0.0:
                 lag += 0.5 * (left - right) / curvature
-        found.append((float(np.clip(lag, -max_lag_samples, max_lag_samples)), score))
-        barred |= positive_lobe(evidence, best) | (np.abs(lags - lag) < 2.0)
+        found.append((min(max(lag, -max_lag_samples), max_lag_samples), score))
+        low, high = positive_lobe_span(evidence, best)
+        open_evidence[low:high] = -np.inf
+        low, high = lags_within(lag, 2.0, max_integer_lag)
+        open_evidence[low:high] = -np.inf
     return tuple(found)
+
+
+def lags_within(lag: float, within: float, max_integer_lag: int) -> tuple[int, int]:
+    """The first and past-the-last index of the integer lags -K … K closer than `within`.
+
+    As `np.abs(lags - lag) < within` decides it over every lag (`within` finite), asked
+    of the few near: the difference grows with the lag, so those lags are contiguous.
+    """
+    if not math.isfinite(lag):
+        return 0, 0
+    low = max(0, math.floor(lag - within) + max_integer_lag - 1)
+    high = min(2 * max_integer_lag, math.ceil(lag + within) + max_integer_lag + 1)
+    while low <= high and not abs((low - max_integer_lag) - lag) < within:
+        low += 1
+    while high >= low and not abs((high - max_integer_lag) - lag) < within:
+        high -= 1
+    return low, max(low, high + 1)
 
 
 def positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:
@@ -214,16 +235,22 @@ def positive_lobe(evidence: RealArray, peak: int) -> npt.NDArray[np.bool_]:
     A source whose energy sits low in the band (a voice) has a wider main lobe than the
     flat-band model subtracted for it; its shoulders must not pass for other sources.
     """
+    low, high = positive_lobe_span(evidence, peak)
     lobe = np.zeros(evidence.shape, dtype=bool)
-    positive = evidence > 0
+    lobe[low:high] = True
+    return lobe
+
+
+def positive_lobe_span(evidence: RealArray, peak: int) -> tuple[int, int]:
+    """The first and past-the-last lag index of `positive_lobe`."""
+    positive = (evidence > 0).tolist()
     low = peak
     while low > 0 and positive[low - 1]:
         low -= 1
     high = peak
-    while high < evidence.size - 1 and positive[high + 1]:
+    while high < len(positive) - 1 and positive[high + 1]:
         high += 1
-    lobe[low : high + 1] = True
-    return lobe
+    return low, high + 1
 
 
 @lru_cache(maxsize=32)

@@ -17,7 +17,12 @@ import numpy.typing as npt
 
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
-from earshot.dsp.peaks import band_main_lobe_half_width, evidence_peaks, positive_lobe
+from earshot.dsp.peaks import (
+    band_main_lobe_half_width,
+    evidence_peaks,
+    lags_within,
+    positive_lobe,
+)
 from earshot.dsp.spectra import RealArray
 from earshot.params import Parameters
 from earshot.poses import PoseTable
@@ -152,10 +157,11 @@ def _with_window_detections(
     )
     max_integer_lag = (mean.evidence.size - 1) // 2
     detections = []
+    barred_at = barred.tolist()
     for window in windows:
         if window.peak_lags_samples:
             lag, score = window.peak_lags_samples[0], window.peak_scores[0]
-            if not barred[_index(lag, max_integer_lag)]:
+            if not barred_at[_index(lag, max_integer_lag)]:
                 detections.append((lag, score / max(window.noise_deviation, 1e-12)))
     agreeing = [
         sum(abs(other - lag) <= WINDOW_AGREEMENT_SAMPLES for other, _ in detections)
@@ -188,10 +194,10 @@ def _index(lag: float, max_integer_lag: int) -> int:
 def _near(evidence: RealArray, lags: tuple[float, ...], within: float) -> npt.NDArray[np.bool_]:
     """The integer lags closer than `within` to any of `lags`."""
     max_integer_lag = (evidence.size - 1) // 2
-    integer_lags = np.arange(-max_integer_lag, max_integer_lag + 1)
     near = np.zeros(evidence.shape, dtype=bool)
     for lag in lags:
-        near |= np.abs(integer_lags - lag) < within
+        low, high = lags_within(lag, within, max_integer_lag)
+        near[low:high] = True
     return near
 
 
@@ -209,8 +215,9 @@ def lobe(evidence: npt.NDArray[np.floating], lag: float) -> npt.NDArray[np.bool_
     """
     max_integer_lag = (evidence.size - 1) // 2
     nearest = int(np.clip(round(lag) + max_integer_lag, 0, evidence.size - 1))
-    lags = np.arange(-max_integer_lag, max_integer_lag + 1)
-    mask: npt.NDArray[np.bool_] = positive_lobe(evidence, nearest) | (np.abs(lags - lag) < 2.0)
+    mask = positive_lobe(evidence, nearest)
+    low, high = lags_within(lag, 2.0, max_integer_lag)
+    mask[low:high] = True
     return mask
 
 
@@ -222,7 +229,7 @@ def _mean_reading(
 ) -> Measurement:
     """The readings' mean evidence, its noise deviation, its peaks and mean energy."""
     loud = readings
-    evidence = np.mean([m.evidence for m in loud], axis=0).astype(np.float32)
+    evidence = mean_evidence(loud)
     deviation = math.sqrt(sum(m.noise_deviation**2 for m in loud)) / len(loud)
     peaks = evidence_peaks(
         evidence,
@@ -242,3 +249,15 @@ def _mean_reading(
         peak_lags_samples=tuple(lag for lag, _ in peaks),
         peak_scores=tuple(score for _, score in peaks),
     )
+
+
+def mean_evidence(readings: list[Measurement]) -> RealArray:
+    """The readings' mean evidence, as float32.
+
+    `np.mean` along the readings without its argument handling: the same sum of the
+    stacked evidence, and the same division.
+    """
+    total = np.add.reduce(np.asarray([m.evidence for m in readings]), axis=0)
+    np.true_divide(total, np.intp(len(readings)), out=total, casting="unsafe")
+    mean: RealArray = total.astype(np.float32, copy=False)
+    return mean
