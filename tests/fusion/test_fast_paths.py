@@ -12,8 +12,11 @@ import pytest
 
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import evidence_peaks, lags_within, positive_lobe
+from earshot.fusion.footprint import lag_table
 from earshot.fusion.kernel import apply_pose, clip, compose_reading
 from earshot.fusion.measurement import Measurement, mean_evidence
+from earshot.fusion.sensor_models import centred_zone, zone_half_width_samples
+from earshot.params import Parameters
 
 SPECIAL = np.array([np.nan, 0.0, -0.0, np.inf, -np.inf, 1.5, -2.0, 3.0], dtype=np.float32)
 BOUNDS = [(-2.0, 3.0), (0.0, 3.0), (-2.0, 0.0), (-0.0, 1.0)]
@@ -173,3 +176,27 @@ def test_the_kernels_clamp_as_numpy_does(low: float, high: float) -> None:
             2,
         )
         assert _same(value, expected)
+
+
+@pytest.mark.parametrize("spacing_m", [0.1, 0.2])
+def test_a_lag_tables_entries_within_a_width_are_the_mask_numpy_computes(spacing_m: float) -> None:
+    params = Parameters()
+    pair = PairGeometry(spacing_m, 0.0, (0.0, 0.0), 48000.0, 343.0)
+    table = lag_table(pair, params.sector_width_rad, params.focus_half_angle_rad, 5.0)
+    rng = np.random.default_rng(4)
+    fine = table.fine_lag_samples
+    # Random lags and widths, and ties: centres exactly a width away from the lag.
+    lags, widths = rng.uniform(-30, 30, 300), rng.uniform(0, 4, 300)
+    cases = [(float(lag), float(w)) for lag, w in zip(lags, widths, strict=True)]
+    cases += [(float(fine[i]) - 1.0, 1.0) for i in range(0, fine.size, 7)]
+    cases += [(float(fine[i]) + 0.5, 0.5) for i in range(0, fine.size, 5)]
+    for lag, width in cases:
+        expected = np.abs(table.lag_samples - lag) <= width
+        got = np.zeros(expected.shape, dtype=bool)
+        got[table.entries_within(lag, width)] = True
+        assert (got == expected).all(), (lag, width)
+    # A centred zone is such runs, one per in-focus peak (-80 lags is outside the focus).
+    evidence = np.zeros(pair.lag_count, np.float32)
+    reading = Measurement("r", 0.0, pair, -20.0, evidence, 1.0, (3.2, -80.0), (1.0, 1.0))
+    width = zone_half_width_samples(pair, 3.2, params)
+    assert centred_zone(reading, table, params) == [table.entries_within(3.2, width)]

@@ -52,6 +52,8 @@ class LagTable:
     which no reading covers. Per entry: `lag_samples` (bin centre), `sector` (merged
     sector index), `covered` (inside the focus area and the range), `angle_rad` from
     the broadside, and `inverse_range_per_m` (of the range bin's centre; 0 beyond D).
+    `fine_lag_samples` are the fine lag bins' centres, ascending: the entries of fine
+    bins f0 … f1 − 1 are the contiguous run `f0 · (RANGE_BINS + 1)` … `f1 · (RANGE_BINS + 1)`.
     """
 
     geometry: PairGeometry
@@ -62,6 +64,27 @@ class LagTable:
     world_sectors: int
     angle_rad: npt.NDArray[np.float64]
     inverse_range_per_m: npt.NDArray[np.float64]
+    fine_lag_samples: npt.NDArray[np.float64]
+
+    def entries_within(self, lag_samples: float, half_width_samples: float) -> slice:
+        """The entries of the fine lag bins whose centre is within the half width of a lag.
+
+        Exactly those with |centre − lag| ≤ half width, as one run of entries.
+        """
+        fine = self.fine_lag_samples
+        first = int(np.searchsorted(fine, lag_samples - half_width_samples, side="left"))
+        stop = int(np.searchsorted(fine, lag_samples + half_width_samples, side="right"))
+        # The searches compare against lag ± width; the rule is |centre − lag| ≤ width.
+        while first > 0 and abs(fine[first - 1] - lag_samples) <= half_width_samples:
+            first -= 1
+        while first < stop and abs(fine[first] - lag_samples) > half_width_samples:
+            first += 1
+        while stop < fine.size and abs(fine[stop] - lag_samples) <= half_width_samples:
+            stop += 1
+        while stop > first and abs(fine[stop - 1] - lag_samples) > half_width_samples:
+            stop -= 1
+        per_fine = RANGE_BINS + 1
+        return slice(first * per_fine, stop * per_fine)
 
 
 def lag_table(
@@ -111,6 +134,7 @@ def _lag_table(
         world_sectors,
         np.arcsin(canonical.sine_of_lag(lag_samples)),
         np.nan_to_num(1.0 / ranges, nan=0.0),
+        fine_lag,
     )
 
 

@@ -94,9 +94,7 @@ def sector_zone(
     return zone
 
 
-def centred_zone(
-    measurement: Measurement, table: LagTable, params: Parameters
-) -> npt.NDArray[np.bool_]:
+def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) -> list[slice]:
     """A zone centred on each in-focus peak's own lag, at least one sector wide.
 
     The paper's fixed sectors put a source that sits near a sector boundary outside the
@@ -105,15 +103,15 @@ def centred_zone(
     directions whose lag lies within `zone_half_width_samples` of the peak's: a lag's
     error (`lag_uncertainty_samples`, from echoes) is the same in samples at every
     angle, so towards the pair's axis, where one lag spans many degrees, the zone
-    widens, and widens more on the axis's side, as the lag-to-angle map does.
+    widens, and widens more on the axis's side, as the lag-to-angle map does. Each
+    peak's zone is one run of table entries (see `LagTable.entries_within`).
     """
-    zone = np.zeros(table.lag_samples.shape, dtype=bool)
     geometry = table.geometry
-    for lag in measurement.peak_lags_samples:
-        if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad):
-            half_width = zone_half_width_samples(geometry, lag, params)
-            zone |= np.abs(table.lag_samples - lag) <= half_width
-    return zone
+    return [
+        table.entries_within(lag, zone_half_width_samples(geometry, lag, params))
+        for lag in measurement.peak_lags_samples
+        if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad)
+    ]
 
 
 def zone_half_width_samples(
@@ -153,32 +151,61 @@ def zone_residuals(
     return holding
 
 
-ZoneRule = Callable[[Measurement, LagTable, Parameters], npt.NDArray[np.bool_]]
-
-
 def _zone_change(
     measurement: Measurement,
     table: LagTable,
     params: Parameters,
-    zone: ZoneRule,
+    zone: list[slice] | npt.NDArray[np.bool_],
     hit_delta: FloatArray | float,
     miss_delta: float,
 ) -> Change | None:
-    """The hard zone decision shared by the paper and log-odds models."""
+    """The hard zone decision shared by the paper and log-odds models.
+
+    `zone` is the entries the reading's sources are in: a mask over the table, or runs
+    of it. Every covered entry loses `miss_delta`, the covered entries of the zone gain
+    `hit_delta` instead.
+    """
     covered = table.covered
+    misses = _miss_table(table, miss_delta)
     if silent(measurement, params):
-        hit = np.zeros(covered.shape, dtype=bool)
-    elif measurement.detected:
-        hit = covered & zone(measurement, table, params)
-    else:
+        return Change(misses, np.zeros(covered.shape, dtype=bool))
+    if not measurement.detected:
         return None
-    delta = np.where(covered, np.float32(miss_delta), np.float32(0.0))
-    np.copyto(delta, hit_delta, where=hit)
+    delta = misses.copy()
+    if isinstance(zone, np.ndarray):
+        hit = covered & zone
+        np.copyto(delta, hit_delta, where=hit)
+        return Change(delta, hit)
+    hit = np.zeros(covered.shape, dtype=bool)
+    for run in zone:
+        hit[run] = covered[run]
+        gain = hit_delta[run] if isinstance(hit_delta, np.ndarray) else hit_delta
+        np.copyto(delta[run], gain, where=hit[run])
     return Change(delta, hit)
 
 
+_MISS_TABLES: dict[int, tuple[LagTable, float, FloatArray]] = {}
+"""Per table (by identity) and miss change: the change of a reading that hears nothing."""
+
+
+def _miss_table(table: LagTable, miss_delta: float) -> FloatArray:
+    """`miss_delta` on every covered entry, 0 elsewhere; kept per table, read-only."""
+    cached = _MISS_TABLES.get(id(table))
+    if cached is not None and cached[0] is table and cached[1] == miss_delta:
+        return cached[2]
+    misses = np.where(table.covered, np.float32(miss_delta), np.float32(0.0))
+    misses.setflags(write=False)
+    if len(_MISS_TABLES) >= 64:
+        _MISS_TABLES.clear()
+    _MISS_TABLES[id(table)] = (table, miss_delta, misses)
+    return misses
+
+
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
-    return _zone_change(measurement, table, params, sector_zone, params.delta, -params.delta)
+    zone: list[slice] | npt.NDArray[np.bool_] = (
+        sector_zone(measurement, table, params) if measurement.detected else []
+    )
+    return _zone_change(measurement, table, params, zone, params.delta, -params.delta)
 
 
 def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
@@ -211,7 +238,8 @@ def _log_odds_change(
 ) -> Change | None:
     hit_delta = _log_odds_hit_delta(table, params)
     miss_delta = logit(params.miss_probability)
-    return _zone_change(measurement, table, params, centred_zone, hit_delta, miss_delta)
+    zone = centred_zone(measurement, table, params) if measurement.detected else []
+    return _zone_change(measurement, table, params, zone, hit_delta, miss_delta)
 
 
 def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
