@@ -47,7 +47,8 @@ class EgoNoiseTracker:
         """No pose seen yet; the thresholds come from the `ego_*` parameters."""
         self.params = params
         self._history: dict[str, deque[PoseLags]] = {}
-        self._known: dict[str, list[float]] = {}
+        self._known: dict[str, tuple[float, ...]] = {}
+        """Each robot's ego lags found so far: replaced when a pose finds some, never changed."""
 
     def update(self, reading: Measurement) -> tuple[float, ...]:
         """Record a pose reading (its peaks before any are set aside); return its ego lags.
@@ -57,44 +58,51 @@ class EgoNoiseTracker:
         within `ego_lag_tolerance_samples`, and that no one place within the reliable
         range explains from all those poses.
         """
-        pair = reading.pair
         history = self._history.setdefault(reading.robot, deque(maxlen=HISTORY_POSES))
-        history.append(
-            PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, reading.peak_lags_samples)
-        )
-        if len(history) < self.params.ego_poses_min:
-            return ()
-        found = tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
-        known = self._known.setdefault(reading.robot, [])
-        tolerance = self.params.ego_lag_tolerance_samples
-        for lag in found:
-            known[:] = [other for other in known if abs(other - lag) > tolerance] + [lag]
+        history.append(_pose_lags(reading))
+        found = self._ego_lags(reading, history)
+        self._known = self.known_after(reading.robot, found)
         return found
+
+    def would_find(self, reading: Measurement) -> tuple[float, ...]:
+        """The ego lags `update` would return for a pose reading, recording nothing.
+
+        Costs a copy of the robot's history (at most `HISTORY_POSES` poses) beside the test.
+        """
+        history = deque(self._history.get(reading.robot, ()), maxlen=HISTORY_POSES)
+        history.append(_pose_lags(reading))
+        return self._ego_lags(reading, history)
+
+    def known(self) -> dict[str, tuple[float, ...]]:
+        """Every robot's ego lags found so far (the latest estimate of each), by robot.
+
+        The tracker replaces this mapping when a pose finds ego lags, and never changes
+        it: it stays what it was when asked.
+        """
+        return self._known
 
     def known_lags(self, robot: str) -> tuple[float, ...]:
         """The robot's ego lags found so far (the latest estimate of each)."""
-        return tuple(self._known.get(robot, ()))
+        return self._known.get(robot, ())
 
-    def without_known(self, look: Measurement) -> Measurement:
-        """The look without its peaks at its robot's ego lags found so far.
+    def known_after(self, robot: str, found: tuple[float, ...]) -> dict[str, tuple[float, ...]]:
+        """What `known` would be had a pose of `robot` just found `found`; nothing changes.
 
-        A pose heard before its robot's ego-noise was known keeps that noise among its
-        peaks; once known, such a bearing explains no source.
+        A lag found replaces the known ones within `ego_lag_tolerance_samples` of it.
         """
-        known = self.known_lags(look.robot)
+        if not found:
+            return self._known
         tolerance = self.params.ego_lag_tolerance_samples
-        keep = [
-            index
-            for index, lag in enumerate(look.peak_lags_samples)
-            if all(abs(lag - other) > tolerance for other in known)
-        ]
-        if len(keep) == len(look.peak_lags_samples):
-            return look
-        return replace(
-            look,
-            peak_lags_samples=tuple(look.peak_lags_samples[i] for i in keep),
-            peak_scores=tuple(look.peak_scores[i] for i in keep),
-        )
+        known = self.known_lags(robot)
+        for lag in found:
+            known = (*(other for other in known if abs(other - lag) > tolerance), lag)
+        return {**self._known, robot: known}
+
+    def _ego_lags(self, reading: Measurement, history: deque[PoseLags]) -> tuple[float, ...]:
+        """The reading's peaks that are ego-noise, given the robot's history up to it."""
+        if len(history) < self.params.ego_poses_min:
+            return ()
+        return tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
 
     def _is_ego(self, lag: float, history: deque[PoseLags]) -> bool:
         tolerance = self.params.ego_lag_tolerance_samples
@@ -115,6 +123,33 @@ class EgoNoiseTracker:
         if len(members) < needed:
             return False
         return not explained_by_one_place(members, tolerance, self.params.reliable_range_m)
+
+
+def without_lags(
+    look: Measurement, lags: tuple[float, ...], tolerance_samples: float
+) -> Measurement:
+    """The look without its peaks within `tolerance_samples` of `lags` (its robot's ego lags).
+
+    A pose heard before its robot's ego-noise was known keeps that noise among its
+    peaks; once known, such a bearing explains no source.
+    """
+    keep = [
+        index
+        for index, lag in enumerate(look.peak_lags_samples)
+        if all(abs(lag - other) > tolerance_samples for other in lags)
+    ]
+    if len(keep) == len(look.peak_lags_samples):
+        return look
+    return replace(
+        look,
+        peak_lags_samples=tuple(look.peak_lags_samples[i] for i in keep),
+        peak_scores=tuple(look.peak_scores[i] for i in keep),
+    )
+
+
+def _pose_lags(reading: Measurement) -> PoseLags:
+    pair = reading.pair
+    return PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, reading.peak_lags_samples)
 
 
 def explained_by_one_place(

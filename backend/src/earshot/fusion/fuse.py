@@ -17,19 +17,19 @@ bearing from counting as two looks).
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
 
 from earshot.dsp.geometry import PairGeometry
-from earshot.fusion.egonoise import EgoNoiseTracker
+from earshot.fusion.egonoise import EgoNoiseTracker, without_lags
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
 from earshot.fusion.kernel import apply_pose, compose_reading
 from earshot.fusion.measurement import Measurement, pose_reading
-from earshot.fusion.sensor_models import SENSOR_MODELS
+from earshot.fusion.sensor_models import SENSOR_MODELS, Change
 from earshot.params import Parameters
 
 GroupKey = tuple[str, int, int, int, float, float, float]
@@ -54,6 +54,40 @@ class _PoseGroup:
     """Made at the second reading: one reading's bounds are the model's own."""
     high: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_BOUNDS)
     pending: list[Measurement] = field(default_factory=list)
+
+    def composed_so_far(self) -> _PoseGroup:
+        """A copy of the pose in progress, to compose more into without changing this one."""
+        return replace(
+            self,
+            total=self.total.copy(),
+            hit=self.hit.copy(),
+            low=self.low.copy(),
+            high=self.high.copy(),
+        )
+
+
+@dataclass(frozen=True)
+class Looks:
+    """The looks of a map as it stood at one moment, and its robots' ego lags then.
+
+    A fusion's list of looks only grows: the moment's looks are its first `count`, then
+    `pending` (the look of a pose the fusion itself has not applied yet, if it is one).
+    """
+
+    fused: list[Measurement]
+    count: int
+    pending: tuple[Measurement, ...]
+    ego_lags: dict[str, tuple[float, ...]]
+    """Each robot's ego lags found by then (`EgoNoiseTracker.known`)."""
+    tolerance_samples: float
+
+    def source_looks(self) -> list[Measurement]:
+        """The looks, less their bearings at their robots' ego lags (`Fusion.source_looks`)."""
+        looks = [*self.fused[: self.count], *self.pending]
+        return [
+            without_lags(look, self.ego_lags.get(look.robot, ()), self.tolerance_samples)
+            for look in looks
+        ]
 
 
 @dataclass
@@ -111,11 +145,20 @@ class Fusion:
     def _compose(self, measurement: Measurement) -> None:
         """Fold one reading's change into the pose in progress."""
         assert self._group is not None
-        change = self.model.change(measurement, self._group.table, self.params)
+        change = self._fold(self._group, measurement)
         if change is None:
             self.counts.ignored += 1
             return
-        group = self._group
+        if _is_look(measurement, change):
+            self.looks.append(measurement)
+        self.counts.fused += 1
+        self.counts.robots.add(measurement.robot)
+
+    def _fold(self, group: _PoseGroup, measurement: Measurement) -> Change | None:
+        """Fold one reading's change into `group`; returns it (None: it says nothing)."""
+        change = self.model.change(measurement, group.table, self.params)
+        if change is None:
+            return None
         if group.readings == 0:
             group.total += change.delta
         else:
@@ -127,10 +170,7 @@ class Fusion:
             )
         group.hit |= change.hit
         group.readings += 1
-        if measurement.detected and change.hit.any():
-            self.looks.append(measurement)
-        self.counts.fused += 1
-        self.counts.robots.add(measurement.robot)
+        return change
 
     def source_looks(self) -> list[Measurement]:
         """The looks, less their bearings at their robots' ego-noise lags found so far.
@@ -139,7 +179,7 @@ class Fusion:
         first poses are heard before its ego-noise is known, and their bearings along
         it explain no source.
         """
-        return [self.ego_noise.without_known(look) for look in self.looks]
+        return self._looks_now((), self.ego_noise.known()).source_looks()
 
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
@@ -153,10 +193,7 @@ class Fusion:
     def flush(self) -> Rect:
         """Apply the readings of the pose in progress; returns the cells it changed."""
         if self._group is not None and self._group.pending:
-            reading = pose_reading(self._group.pending, self.params)
-            ego_lags = self.ego_noise.update(reading)
-            if ego_lags:
-                reading = pose_reading(self._group.pending, self.params, ego_lags)
+            reading, _ = self._pose_reading(self._group.pending, self.ego_noise.update)
             self._compose(reading)
         group, self._group = self._group, None
         if group is None or group.readings == 0 or group.footprint.rect.empty:
@@ -164,7 +201,44 @@ class Fusion:
                 self.counts.off_grid += group.readings
             return EMPTY_RECT
         self.counts.poses += 1
-        layers = self.layers
+        return self._apply(group, self.layers)
+
+    def flush_into(self, layers: Layers) -> tuple[Rect, Looks]:
+        """Apply the pose in progress to `layers` as `flush` would; the fusion stays as it is.
+
+        `layers` hold this fusion's layers (at the pose's cells at least), and end as this
+        fusion's would after a flush. Returns the cells changed and the looks of the
+        flushed map, the pose's own among them if it is one.
+        """
+        group = self._group
+        look: tuple[Measurement, ...] = ()
+        ego_lags = self.ego_noise.known()
+        if group is not None and group.pending:
+            reading, found = self._pose_reading(group.pending, self.ego_noise.would_find)
+            ego_lags = self.ego_noise.known_after(reading.robot, found)
+            group = group.composed_so_far()
+            change = self._fold(group, reading)
+            if change is not None and _is_look(reading, change):
+                look = (reading,)
+        looks = self._looks_now(look, ego_lags)
+        if group is None or group.readings == 0 or group.footprint.rect.empty:
+            return EMPTY_RECT, looks
+        return self._apply(group, layers), looks
+
+    def _pose_reading(
+        self,
+        readings: list[Measurement],
+        ego_lags_of: Callable[[Measurement], tuple[float, ...]],
+    ) -> tuple[Measurement, tuple[float, ...]]:
+        """The pose's one reading, looking past the ego lags `ego_lags_of` finds in it."""
+        reading = pose_reading(readings, self.params)
+        ego_lags = ego_lags_of(reading)
+        if ego_lags:
+            reading = pose_reading(readings, self.params, ego_lags)
+        return reading, ego_lags
+
+    def _apply(self, group: _PoseGroup, layers: Layers) -> Rect:
+        """Apply a composed pose to the cells of its footprint in `layers`."""
         cells = group.footprint
         rect = cells.rect
         apply_pose(
@@ -190,6 +264,17 @@ class Fusion:
         )
         return rect
 
+    def _looks_now(
+        self, pending: tuple[Measurement, ...], ego_lags: dict[str, tuple[float, ...]]
+    ) -> Looks:
+        return Looks(
+            self.looks,
+            len(self.looks),
+            pending,
+            ego_lags,
+            self.params.ego_lag_tolerance_samples,
+        )
+
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
         entries = table.covered.size
         return _PoseGroup(
@@ -203,6 +288,11 @@ class Fusion:
             total=np.zeros(entries, dtype=np.float32),
             hit=np.zeros(entries, dtype=bool),
         )
+
+
+def _is_look(measurement: Measurement, change: Change) -> bool:
+    """Whether a reading puts a source on the map: it holds one, and hits some cell."""
+    return measurement.detected and bool(change.hit.any())
 
 
 def _group_key(measurement: Measurement, grid: GridGeometry) -> GroupKey:
