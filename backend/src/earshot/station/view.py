@@ -9,13 +9,10 @@ what the consoles were sent, so that a delta carries only cells that really chan
 
 from __future__ import annotations
 
-import copy
-import dataclasses
 from collections.abc import Callable, Iterable
 
 import numpy as np
 import numpy.typing as npt
-from pydantic import BaseModel
 
 from earshot.fusion.candidates import candidate_cells
 from earshot.fusion.fuse import Fusion
@@ -96,37 +93,10 @@ class MapView:
         ]
 
     def _apply_pending(self, fusion: Fusion) -> Rect:
-        """Apply the fusion's pending pose to the view: a copy of the fusion flushes it.
-
-        The copy writes into the view's layers and shares everything frozen (tables,
-        footprints, measurements, parameters); what a flush changes is copied.
-        """
-        memo: dict[int, object] = {id(fusion.layers): self.layers}
-        # The looks grow with the mission and are frozen: a shallow copy (one C call) that
-        # the flush may append to, instead of a deep copy visiting every look.
-        memo[id(fusion.looks)] = list(fusion.looks)
-        for value in vars(fusion).values():
-            _share_frozen(value, memo, depth=2)
-        scratch = copy.deepcopy(fusion, memo)
-        changed = scratch.flush()
-        self.source_looks = scratch.source_looks
+        """Apply the fusion's pending pose to the view (`Fusion.flush_into`); its cells."""
+        changed, looks = fusion.flush_into(self.layers)
+        self.source_looks = looks.source_looks
         return changed
-
-
-def _share_frozen(value: object, memo: dict[int, object], depth: int) -> None:
-    """Mark frozen values (and those inside containers, `depth` levels down) as shared."""
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        if value.__dataclass_params__.frozen:  # type: ignore[attr-defined]
-            memo[id(value)] = value
-            return
-        if depth:
-            for item in dataclasses.fields(value):
-                _share_frozen(getattr(value, item.name), memo, depth - 1)
-    elif isinstance(value, BaseModel) and value.model_config.get("frozen"):
-        memo[id(value)] = value
-    elif isinstance(value, list | tuple) and depth:
-        for item in value:
-            _share_frozen(item, memo, depth - 1)
 
 
 def whole(geometry: GridGeometry) -> Rect:
