@@ -200,3 +200,20 @@ def test_a_lag_tables_entries_within_a_width_are_the_mask_numpy_computes(spacing
     reading = Measurement("r", 0.0, pair, -20.0, evidence, 1.0, (3.2, -80.0), (1.0, 1.0))
     width = zone_half_width_samples(pair, 3.2, params)
     assert centred_zone(reading, table, params) == [table.entries_within(3.2, width)]
+
+
+def test_warm_up_loads_every_kernel_signature_fusion_calls() -> None:
+    import subprocess
+    import sys
+
+    script = (
+        "from earshot.fusion import fuse, kernel\n"
+        "assert not kernel.apply_pose.signatures and not kernel.compose_reading.signatures\n"
+        "fuse.warm_up()\n"
+        "print(len(kernel.apply_pose.signatures), len(kernel.compose_reading.signatures))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    # apply_pose once; compose_reading for a quiet reading's shared, read-only miss table
+    # and for a heard reading's own change.
+    assert done.stdout.split() == ["1", "2"]

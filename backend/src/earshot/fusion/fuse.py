@@ -314,3 +314,21 @@ def fuse(measurements: Iterable[Measurement], grid: GridGeometry, params: Parame
     fusion = Fusion(grid, params)
     fusion.add_all(measurements)
     return fusion
+
+
+def warm_up() -> None:
+    """Load (or compile) the compiled kernels now, for every sensor model's use of them.
+
+    numba compiles a kernel at its first call, or loads it from its cache: a pause of
+    0.3 to 1 s that a station takes before it serves rather than at a robot's first
+    batch. A tiny mission on a small grid, heard and quiet, takes every path.
+    """
+    grid = GridGeometry(-1.0, -1.0, 0.05, 40, 40)
+    pair = PairGeometry(0.2, 0.0, (0.0, 0.0), 48000.0, 343.0)
+    lags = np.arange(-pair.max_integer_lag, pair.max_integer_lag + 1)
+    lobe = np.maximum(0.0, 10.0 - 4.0 * np.abs(lags)).astype(np.float32)
+    heard = Measurement("warm-up", 0.0, pair, -20.0, lobe, 1.0, (0.0,), (10.0,))
+    quiet = Measurement("warm-up", 0.1, pair, -160.0, np.zeros_like(lobe), 1.0, (), ())
+    for name in SENSOR_MODELS:
+        params = Parameters(sensor_model=name, reliable_range_m=0.5)
+        fuse([heard, quiet, heard], grid, params)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import threading
 
+from earshot.fusion.fuse import warm_up
 from earshot.station.errors import InvalidError, NotFoundError
 from earshot.station.live import LiveSession
 from earshot.station.settings import StationSettings
@@ -14,7 +15,12 @@ class Station:
     """Every session of one store, rebuilt from it when the station starts."""
 
     def __init__(self, settings: StationSettings) -> None:
-        """Open (create, migrate) the store and rebuild every session from it."""
+        """Open (create, migrate) the store and rebuild every session from it.
+
+        The fusion's kernels are loaded first (`fusion.fuse.warm_up`), so that no robot's
+        first batch waits for them.
+        """
+        warm_up()
         self.settings = settings
         self.store = Store.open(settings.db)
         self._lock = threading.Lock()
