@@ -7,6 +7,7 @@ import pytest
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.candidates import (
     CandidateTracker,
+    HearingIndex,
     Region,
     crossing,
     explain_away,
@@ -14,10 +15,11 @@ from earshot.fusion.candidates import (
     hearing,
     triangulated,
 )
+from earshot.fusion.footprint import lag_table
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
-from earshot.fusion.sensor_models import zone_half_width_samples, zone_residuals
+from earshot.fusion.sensor_models import detected_sectors, zone_half_width_samples, zone_residuals
 from earshot.params import Parameters
 
 GRID = GridGeometry.spanning(-1.0, -1.0, 7.0, 7.0, 0.05)
@@ -309,3 +311,47 @@ def test_candidates_sit_at_their_centroid_or_where_their_bearings_cross() -> Non
         crossing_m = min(math.dist((r.x_m, r.y_m), source) for r in found["bearings"])
         assert crossing_m < 0.05  # the pose means' peaks, fitted on integer lags, cross there
         assert crossing_m <= centroid
+
+
+def _reference_hearing(
+    measurements: list[Measurement], x_m: float, y_m: float, params: Parameters
+) -> tuple[int, tuple[str, ...], float | None, float | None]:
+    """Who heard a place, detection by detection, as the index must find it."""
+    times, robots = [], set()
+    for measurement in measurements:
+        pair = measurement.pair
+        cx, cy = pair.center_m
+        if not measurement.detected or math.hypot(x_m - cx, y_m - cy) > params.reliable_range_m:
+            continue
+        table = lag_table(
+            pair, params.sector_width_rad, params.focus_half_angle_rad, params.reliable_range_m
+        )
+        lag = pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
+        if table.sectors.sector_of_lag(lag).index in detected_sectors(measurement, table, params):
+            times.append(measurement.t_s)
+            robots.add(measurement.robot)
+    return len(times), tuple(sorted(robots)), min(times, default=None), max(times, default=None)
+
+
+def test_the_hearing_index_finds_who_heard_a_place_as_detection_by_detection() -> None:
+    params = Parameters()
+    measurements = two_source_measurements()
+    # A third robot with a 10 cm pair (another lag table) and a silent reading.
+    ten = dataclasses.replace(measurements[0], robot="r3", t_s=99.0)
+    ten = dataclasses.replace(ten, pair=dataclasses.replace(ten.pair, spacing_m=0.1))
+    quiet = dataclasses.replace(measurements[1], t_s=98.0, peak_lags_samples=(), peak_scores=())
+    log = [*measurements, ten, quiet]
+    grown = HearingIndex(params)
+    grown.extend(log[:5])
+    grown.extend(log)  # the log grew: only the new measurements are taken
+    rng = np.random.default_rng(3)
+    places = [*SOURCES, MIDDLE, *[tuple(p) for p in rng.uniform(-1.0, 7.0, (60, 2))]]
+    heard_somewhere = 0
+    for x_m, y_m in places:
+        expected = _reference_hearing(log, x_m, y_m, params)
+        got = grown.hearing(x_m, y_m)
+        assert (got.observations, got.robots, got.first_heard_s, got.last_heard_s) == expected
+        assert hearing(log, x_m, y_m, params) == got
+        heard_somewhere += expected[0] > 0
+    assert heard_somewhere >= 3
+    assert grown.seen == len(log)

@@ -9,6 +9,7 @@ Connected candidate cells (8-neighbourhood) form a region; each region is a cand
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -16,7 +17,7 @@ import numpy.typing as npt
 import scipy.ndimage
 import scipy.optimize
 
-from earshot.fusion.footprint import lag_table
+from earshot.fusion.footprint import LagTable, lag_table
 from earshot.fusion.grid import Layers
 from earshot.fusion.measurement import Measurement
 from earshot.fusion.sensor_models import SENSOR_MODELS, detected_sectors, zone_residuals
@@ -246,25 +247,86 @@ class Hearing:
 
 def hearing(measurements: list[Measurement], x_m: float, y_m: float, params: Parameters) -> Hearing:
     """The detections whose zone holds the point, within the reliable range."""
-    times: list[float] = []
-    robots: set[str] = set()
-    for measurement in measurements:
-        if not measurement.detected:
-            continue
-        pair = measurement.pair
-        cx, cy = pair.center_m
-        if math.hypot(x_m - cx, y_m - cy) > params.reliable_range_m:
-            continue
-        table = lag_table(
-            pair, params.sector_width_rad, params.focus_half_angle_rad, params.reliable_range_m
+    index = HearingIndex(params)
+    index.extend(measurements)
+    return index.hearing(x_m, y_m)
+
+
+class HearingIndex:
+    """A growing log's detections as arrays, to ask who heard a place at numpy's pace.
+
+    A detection hears a place within the reliable range when the place's direction falls
+    in one of the merged sectors of the detection's in-focus peaks (`detected_sectors`).
+    """
+
+    def __init__(self, params: Parameters) -> None:
+        """No detection yet, for maps fused with `params`."""
+        self.params = params
+        self.seen = 0
+        """How many measurements of the log `extend` has taken."""
+        self._tables: list[LagTable] = []
+        self._robots: list[str] = []
+        self._columns: list[list[float]] = [[] for _ in range(7)]
+        """Per detection: t, centre x and y, axis, k, its table's index, its robot's index."""
+        self._sectors: list[tuple[int, ...]] = []
+        self._arrays: tuple[npt.NDArray[np.float64], ...] | None = None
+        self._sector_array = np.zeros((0, 1), dtype=np.int64)
+
+    def extend(self, measurements: Sequence[Measurement]) -> None:
+        """Take the measurements after the `seen` first of a log that only grows."""
+        params = self.params
+        for measurement in measurements[self.seen :]:
+            if not measurement.detected:
+                continue
+            pair = measurement.pair
+            table = lag_table(
+                pair, params.sector_width_rad, params.focus_half_angle_rad, params.reliable_range_m
+            )
+            if not any(table is known for known in self._tables):
+                self._tables.append(table)
+            table_index = next(i for i, known in enumerate(self._tables) if known is table)
+            if measurement.robot not in self._robots:
+                self._robots.append(measurement.robot)
+            values = (
+                measurement.t_s,
+                *pair.center_m,
+                pair.axis_rad,
+                pair.max_lag_samples,
+                float(table_index),
+                float(self._robots.index(measurement.robot)),
+            )
+            for column, value in zip(self._columns, values, strict=True):
+                column.append(value)
+            self._sectors.append(tuple(sorted(detected_sectors(measurement, table, params))))
+            self._arrays = None
+        self.seen = max(self.seen, len(measurements))
+
+    def hearing(self, x_m: float, y_m: float) -> Hearing:
+        """Which of the detections taken so far hear the place (x, y)."""
+        if self._arrays is None:
+            self._arrays = tuple(np.asarray(column, dtype=np.float64) for column in self._columns)
+            width = max((len(sectors) for sectors in self._sectors), default=0) or 1
+            self._sector_array = np.full((len(self._sectors), width), -1, dtype=np.int64)
+            for row, sectors in enumerate(self._sectors):
+                self._sector_array[row, : len(sectors)] = sectors
+        t_s, cx, cy, axis, k, table_index, robot_index = self._arrays
+        dx, dy = x_m - cx, y_m - cy
+        lag = k * np.cos(np.arctan2(dy, dx) - axis)
+        sector = np.full(lag.shape, -2, dtype=np.int64)
+        for index, table in enumerate(self._tables):
+            mine = table_index == index
+            sector[mine] = table.sectors.sector_of_lags(lag[mine])
+        heard = (np.hypot(dx, dy) <= self.params.reliable_range_m) & (
+            self._sector_array == sector[:, np.newaxis]
+        ).any(axis=1)
+        times = t_s[heard]
+        robots = {self._robots[int(i)] for i in np.unique(robot_index[heard])}
+        return Hearing(
+            int(heard.sum()),
+            tuple(sorted(robots)),
+            float(times.min()) if times.size else None,
+            float(times.max()) if times.size else None,
         )
-        lag = pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
-        if table.sectors.sector_of_lag(lag).index in detected_sectors(measurement, table, params):
-            times.append(measurement.t_s)
-            robots.add(measurement.robot)
-    return Hearing(
-        len(times), tuple(sorted(robots)), min(times, default=None), max(times, default=None)
-    )
 
 
 @dataclass(frozen=True)

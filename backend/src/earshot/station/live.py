@@ -31,7 +31,7 @@ import numpy as np
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import MicPositions, PairGeometry
 from earshot.export.victims import Victim
-from earshot.fusion.candidates import Region, find_regions
+from earshot.fusion.candidates import HearingIndex, Region, find_regions
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry, Layers
 from earshot.fusion.measurement import Measurement, join_poses
@@ -46,7 +46,7 @@ from earshot.station.errors import ConflictError, InvalidError, NotFoundError, T
 from earshot.station.ladar import occupancy_of
 from earshot.station.settings import StationSettings
 from earshot.station.trails import trail
-from earshot.station.victim_book import HearingCache, Placed, VictimBook, fold, victim_of
+from earshot.station.victim_book import Placed, VictimBook, fold, victim_of
 from earshot.station.view import MapView
 from earshot.station.wire import (
     BatchReceipt,
@@ -478,7 +478,7 @@ class LiveSession:
         self._fused_params = target.params
         self._fused_generation = target.generation
         self._view = MapView(fusion, target.params)
-        self._hearing = HearingCache(target.params)
+        self._hearing = HearingIndex(target.params)
         self._seq += 1
         self._candidates.dirty = True
         self._refresh_locked()
@@ -573,8 +573,8 @@ class LiveSession:
                 log.warning("session %d: candidate ids not stored: %s", self.id, error)
             else:
                 self._book.published(listed)
-        victims = [victim_of(p, self._hearing.hearing(self._log, *_where(p))) for p in placed]
-        self._hearing.keep_only(_where(p) for p in placed)
+        self._hearing.extend(self._log)
+        victims = [victim_of(p, self._hearing.hearing(*_where(p))) for p in placed]
         if victims != self._candidates.victims:
             self._candidates.victims = victims
             self._broadcast([VictimsMessage(victims=victims).model_dump_json()])

@@ -27,9 +27,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from earshot.export.victims import SignsOfLife, Victim, VictimStatus
-from earshot.fusion.candidates import CandidateTracker, Hearing, Region, hearing
-from earshot.fusion.measurement import Measurement
-from earshot.params import Parameters
+from earshot.fusion.candidates import CandidateTracker, Hearing, Region
 from earshot.store import Decision, PublishedCandidate
 
 SIGNS = ("sound", "visual", "heat", "co2", "motion")
@@ -203,44 +201,6 @@ class VictimBook:
     def published(self, listed: dict[int, tuple[float, float]]) -> None:
         """The store now lists these candidates (what `unpublished` gave)."""
         self._stored = dict(listed)
-
-
-class HearingCache:
-    """Who heard each victim's place, kept up to date as the log grows.
-
-    A victim that did not move only looks at the measurements added since it was last
-    asked about; one that moved is worked out again over the whole log.
-    """
-
-    def __init__(self, params: Parameters) -> None:
-        """An empty cache for maps fused with `params`."""
-        self.params = params
-        self._known: dict[tuple[float, float], tuple[int, Hearing]] = {}
-
-    def hearing(self, log: Sequence[Measurement], x_m: float, y_m: float) -> Hearing:
-        """The hearing of the place (x, y) over the whole of `log`."""
-        key = (x_m, y_m)
-        checked, known = self._known.get(key, (0, Hearing(0, (), None, None)))
-        if checked < len(log):
-            known = _joined(known, hearing(list(log[checked:]), x_m, y_m, self.params))
-            self._known[key] = (len(log), known)
-        return known
-
-    def keep_only(self, places: Iterable[tuple[float, float]]) -> None:
-        """Forget every place but these (victims that moved leave stale entries)."""
-        wanted = set(places)
-        self._known = {key: value for key, value in self._known.items() if key in wanted}
-
-
-def _joined(a: Hearing, b: Hearing) -> Hearing:
-    firsts = [t for t in (a.first_heard_s, b.first_heard_s) if t is not None]
-    lasts = [t for t in (a.last_heard_s, b.last_heard_s) if t is not None]
-    return Hearing(
-        a.observations + b.observations,
-        tuple(sorted(set(a.robots) | set(b.robots))),
-        min(firsts, default=None),
-        max(lasts, default=None),
-    )
 
 
 def victim_of(placed: Placed, heard: Hearing) -> Victim:
