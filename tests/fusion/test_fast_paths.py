@@ -195,6 +195,11 @@ def test_a_lag_tables_entries_within_a_width_are_the_mask_numpy_computes(spacing
         got = np.zeros(expected.shape, dtype=bool)
         got[table.entries_within(lag, width)] = True
         assert (got == expected).all(), (lag, width)
+    # So are a merged sector's entries.
+    for sector in range(len(table.sectors)):
+        got = np.zeros(table.sector.shape, dtype=bool)
+        got[table.entries_of_sector(sector)] = True
+        assert (got == (table.sector == sector)).all(), sector
     # A centred zone is such runs, one per in-focus peak (-80 lags is outside the focus).
     evidence = np.zeros(pair.lag_count, np.float32)
     reading = Measurement("r", 0.0, pair, -20.0, evidence, 1.0, (3.2, -80.0), (1.0, 1.0))

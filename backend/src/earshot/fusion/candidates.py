@@ -264,8 +264,9 @@ class HearingIndex:
         self.params = params
         self.seen = 0
         """How many measurements of the log `extend` has taken."""
-        self._tables: list[LagTable] = []
-        self._robots: list[str] = []
+        self._tables: dict[int, tuple[int, LagTable]] = {}
+        """By the table's identity: its index among the tables, and the table."""
+        self._robots: dict[str, int] = {}
         self._columns: list[list[float]] = [[] for _ in range(7)]
         """Per detection: t, centre x and y, axis, k, its table's index, its robot's index."""
         self._sectors: list[tuple[int, ...]] = []
@@ -282,24 +283,21 @@ class HearingIndex:
             table = lag_table(
                 pair, params.sector_width_rad, params.focus_half_angle_rad, params.reliable_range_m
             )
-            if not any(table is known for known in self._tables):
-                self._tables.append(table)
-            table_index = next(i for i, known in enumerate(self._tables) if known is table)
-            if measurement.robot not in self._robots:
-                self._robots.append(measurement.robot)
+            table_index, _ = self._tables.setdefault(id(table), (len(self._tables), table))
+            robot_index = self._robots.setdefault(measurement.robot, len(self._robots))
             values = (
                 measurement.t_s,
                 *pair.center_m,
                 pair.axis_rad,
                 pair.max_lag_samples,
                 float(table_index),
-                float(self._robots.index(measurement.robot)),
+                float(robot_index),
             )
             for column, value in zip(self._columns, values, strict=True):
                 column.append(value)
             self._sectors.append(tuple(sorted(detected_sectors(measurement, table, params))))
             self._arrays = None
-        self.seen = max(self.seen, len(measurements))
+        self.seen = len(measurements)
 
     def hearing(self, x_m: float, y_m: float) -> Hearing:
         """Which of the detections taken so far hear the place (x, y)."""
@@ -313,14 +311,15 @@ class HearingIndex:
         dx, dy = x_m - cx, y_m - cy
         lag = k * np.cos(np.arctan2(dy, dx) - axis)
         sector = np.full(lag.shape, -2, dtype=np.int64)
-        for index, table in enumerate(self._tables):
+        for index, table in self._tables.values():
             mine = table_index == index
             sector[mine] = table.sectors.sector_of_lags(lag[mine])
         heard = (np.hypot(dx, dy) <= self.params.reliable_range_m) & (
             self._sector_array == sector[:, np.newaxis]
         ).any(axis=1)
         times = t_s[heard]
-        robots = {self._robots[int(i)] for i in np.unique(robot_index[heard])}
+        heard_by = set(np.unique(robot_index[heard]).tolist())
+        robots = {robot for robot, index in self._robots.items() if index in heard_by}
         return Hearing(
             int(heard.sum()),
             tuple(sorted(robots)),

@@ -69,22 +69,23 @@ class LagTable:
     def entries_within(self, lag_samples: float, half_width_samples: float) -> slice:
         """The entries of the fine lag bins whose centre is within the half width of a lag.
 
-        Exactly those with |centre − lag| ≤ half width, as one run of entries.
+        Exactly those with |centre − lag| ≤ half width: the centres ascend, so they are
+        one run of bins, and so of entries.
         """
-        fine = self.fine_lag_samples
-        first = int(np.searchsorted(fine, lag_samples - half_width_samples, side="left"))
-        stop = int(np.searchsorted(fine, lag_samples + half_width_samples, side="right"))
-        # The searches compare against lag ± width; the rule is |centre − lag| ≤ width.
-        while first > 0 and abs(fine[first - 1] - lag_samples) <= half_width_samples:
-            first -= 1
-        while first < stop and abs(fine[first] - lag_samples) > half_width_samples:
-            first += 1
-        while stop < fine.size and abs(fine[stop] - lag_samples) <= half_width_samples:
-            stop += 1
-        while stop > first and abs(fine[stop - 1] - lag_samples) > half_width_samples:
-            stop -= 1
+        inside = np.flatnonzero(np.abs(self.fine_lag_samples - lag_samples) <= half_width_samples)
+        return self._entries_of_bins(inside)
+
+    def entries_of_sector(self, sector: int) -> slice:
+        """The entries of the fine lag bins in one merged sector (they ascend by lag)."""
+        return self._entries_of_bins(np.flatnonzero(self.sector[:: RANGE_BINS + 1] == sector))
+
+    @staticmethod
+    def _entries_of_bins(bins: npt.NDArray[np.intp]) -> slice:
+        """The run of entries of a run of fine lag bins (none for none)."""
+        if bins.size == 0:
+            return slice(0, 0)
         per_fine = RANGE_BINS + 1
-        return slice(first * per_fine, stop * per_fine)
+        return slice(int(bins[0]) * per_fine, (int(bins[-1]) + 1) * per_fine)
 
 
 def lag_table(

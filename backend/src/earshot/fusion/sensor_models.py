@@ -84,14 +84,15 @@ def detected_sectors(measurement: Measurement, table: LagTable, params: Paramete
     }
 
 
-def sector_zone(
-    measurement: Measurement, table: LagTable, params: Parameters
-) -> npt.NDArray[np.bool_]:
-    """The paper's zone: the table entries in the fixed sectors of the in-focus peaks."""
-    in_zone = np.zeros(len(table.sectors), dtype=bool)
-    in_zone[list(detected_sectors(measurement, table, params))] = True
-    zone: npt.NDArray[np.bool_] = np.take(in_zone, table.sector)
-    return zone
+def sector_zone(measurement: Measurement, table: LagTable, params: Parameters) -> list[slice]:
+    """The paper's zone: the table entries in the fixed sectors of the in-focus peaks.
+
+    Each sector's entries are one run (see `LagTable.entries_of_sector`).
+    """
+    return [
+        table.entries_of_sector(sector)
+        for sector in sorted(detected_sectors(measurement, table, params))
+    ]
 
 
 def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) -> list[slice]:
@@ -151,61 +152,63 @@ def zone_residuals(
     return holding
 
 
+ZoneRule = Callable[[Measurement, LagTable, Parameters], list[slice]]
+"""The runs of table entries a detection's sources are in."""
+
+
 def _zone_change(
     measurement: Measurement,
     table: LagTable,
     params: Parameters,
-    zone: list[slice] | npt.NDArray[np.bool_],
+    zone: ZoneRule,
     hit_delta: FloatArray | float,
     miss_delta: float,
 ) -> Change | None:
     """The hard zone decision shared by the paper and log-odds models.
 
-    `zone` is the entries the reading's sources are in: a mask over the table, or runs
-    of it. Every covered entry loses `miss_delta`, the covered entries of the zone gain
+    Every covered entry loses `miss_delta`; the covered entries of the zone gain
     `hit_delta` instead.
     """
     covered = table.covered
-    misses = _miss_table(table, miss_delta)
+    misses = _kept_per_table(
+        table,
+        ("miss", miss_delta),
+        lambda: np.where(covered, np.float32(miss_delta), np.float32(0.0)),
+    )
     if silent(measurement, params):
         return Change(misses, np.zeros(covered.shape, dtype=bool))
     if not measurement.detected:
         return None
     delta = misses.copy()
-    if isinstance(zone, np.ndarray):
-        hit = covered & zone
-        np.copyto(delta, hit_delta, where=hit)
-        return Change(delta, hit)
     hit = np.zeros(covered.shape, dtype=bool)
-    for run in zone:
+    for run in zone(measurement, table, params):
         hit[run] = covered[run]
         gain = hit_delta[run] if isinstance(hit_delta, np.ndarray) else hit_delta
         np.copyto(delta[run], gain, where=hit[run])
     return Change(delta, hit)
 
 
-_MISS_TABLES: dict[int, tuple[LagTable, float, FloatArray]] = {}
-"""Per table (by identity) and miss change: the change of a reading that hears nothing."""
+_PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, FloatArray]] = {}
+"""Changes kept per table (by identity) and the parameters they were made with."""
 
 
-def _miss_table(table: LagTable, miss_delta: float) -> FloatArray:
-    """`miss_delta` on every covered entry, 0 elsewhere; kept per table, read-only."""
-    cached = _MISS_TABLES.get(id(table))
-    if cached is not None and cached[0] is table and cached[1] == miss_delta:
-        return cached[2]
-    misses = np.where(table.covered, np.float32(miss_delta), np.float32(0.0))
-    misses.setflags(write=False)
-    if len(_MISS_TABLES) >= 64:
-        _MISS_TABLES.clear()
-    _MISS_TABLES[id(table)] = (table, miss_delta, misses)
-    return misses
+def _kept_per_table(
+    table: LagTable, key: tuple[object, ...], make: Callable[[], FloatArray]
+) -> FloatArray:
+    """`make()` for this table and `key`, made once and kept read-only."""
+    cached = _PER_TABLE.get((id(table), key))
+    if cached is not None and cached[0] is table:
+        return cached[1]
+    made = make()
+    made.setflags(write=False)
+    if len(_PER_TABLE) >= 128:
+        _PER_TABLE.clear()
+    _PER_TABLE[(id(table), key)] = (table, made)
+    return made
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
-    zone: list[slice] | npt.NDArray[np.bool_] = (
-        sector_zone(measurement, table, params) if measurement.detected else []
-    )
-    return _zone_change(measurement, table, params, zone, params.delta, -params.delta)
+    return _zone_change(measurement, table, params, sector_zone, params.delta, -params.delta)
 
 
 def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
@@ -215,22 +218,14 @@ def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
     return weight
 
 
-_HIT_DELTAS: dict[int, tuple[LagTable, float, float, FloatArray]] = {}
-"""Log-odds hit changes per table (by identity) for the parameters they were made with."""
-
-
 def _log_odds_hit_delta(table: LagTable, params: Parameters) -> FloatArray:
     """The hit change per entry: the hit log-odds, weakened with range; kept per table."""
-    cached = _HIT_DELTAS.get(id(table))
     ref, probability = params.range_weight_ref_m, params.hit_probability
-    if cached is not None and cached[0] is table and cached[1:3] == (ref, probability):
-        return cached[3]
-    delta: FloatArray = logit(probability) * _range_weight(table, params)
-    delta.setflags(write=False)
-    if len(_HIT_DELTAS) >= 64:
-        _HIT_DELTAS.clear()
-    _HIT_DELTAS[id(table)] = (table, ref, probability, delta)
-    return delta
+    return _kept_per_table(
+        table,
+        ("hit", ref, probability),
+        lambda: (logit(probability) * _range_weight(table, params)).astype(np.float32),
+    )
 
 
 def _log_odds_change(
@@ -238,8 +233,7 @@ def _log_odds_change(
 ) -> Change | None:
     hit_delta = _log_odds_hit_delta(table, params)
     miss_delta = logit(params.miss_probability)
-    zone = centred_zone(measurement, table, params) if measurement.detected else []
-    return _zone_change(measurement, table, params, zone, hit_delta, miss_delta)
+    return _zone_change(measurement, table, params, centred_zone, hit_delta, miss_delta)
 
 
 def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
