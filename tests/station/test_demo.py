@@ -90,7 +90,7 @@ def test_live_demo_finds_victims(tmp_path: Path) -> None:
 def test_the_live_candidates_are_the_replays_of_the_stored_measurements(tmp_path: Path) -> None:
     """Fusion is a function of the measurements: the station's candidates, after the demo
     robot's whole route, are what fusing its stored measurements again finds, ghosts
-    explained away the same way."""
+    explained away and corroborated the same way."""
     with running_station(tmp_path) as station:
         robot = DemoRobot(station.url, speed=1000.0)
         robot.drive(DEMO_SEED)
@@ -112,7 +112,7 @@ def test_the_live_candidates_are_the_replays_of_the_stored_measurements(tmp_path
     params = Parameters()
     fusion = Fusion(mission_grid(measurements, params, arena()), params)
     fusion.add_all(measurements)
-    regions = find_regions(fusion.layers, params, fusion.source_looks())
+    regions = find_regions(fusion.layers, params, fusion.source_looks(), fusion.corroboration)
     live = sorted((v["x_m"], v["y_m"]) for v in victims["victims"])
     again = sorted((round(r.x_m, 4), round(r.y_m, 4)) for r in regions)
     assert len(live) == len(again)

@@ -327,6 +327,18 @@ class Parameters(BaseModel):
         description="Smaller regions are slivers where beams graze (two 7.5° beams at 1 m: 0.02).",
         json_schema_extra=_unit("m²"),
     )
+    corroboration_share_min: float = Field(
+        0.8,
+        title="Corroboration",
+        ge=0.0,
+        le=1.0,
+        description=(
+            "Of the poses that cover a candidate (within D, in focus, not silent), the share"
+            " that must have heard a source at its lag; where bearings only cross, the"
+            " others heard nothing there. 0 keeps every candidate."
+        ),
+        json_schema_extra=_unit(""),
+    )
     merge_radius_m: float = Field(
         0.5,
         title="Merge radius",

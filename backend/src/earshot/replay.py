@@ -69,7 +69,8 @@ def replay(bundle: Bundle, params: Parameters, progress: Progress | None = None)
     fusion = Fusion(mission_grid(measurements, params, bundle.ladar_map), params)
     fusion.add_all(measurements)
     tracker = CandidateTracker(params.merge_radius_m)
-    candidates = tracker.update(find_regions(fusion.layers, params, fusion.source_looks()))
+    regions = find_regions(fusion.layers, params, fusion.source_looks(), fusion.corroboration)
+    candidates = tracker.update(regions)
     return Replay(measurements, unposed, fusion, candidates)
 
 

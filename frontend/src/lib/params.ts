@@ -88,6 +88,7 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
       'triangulation_sector_gap',
       'candidate_confidence_min',
       'candidate_area_min_m2',
+      'corroboration_share_min',
       'merge_radius_m',
       'candidate_position',
     ],

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -18,6 +18,7 @@ import numpy.typing as npt
 import scipy.ndimage
 import scipy.optimize
 
+from earshot.fusion.corroboration import Corroboration
 from earshot.fusion.footprint import LagTable, lag_table
 from earshot.fusion.grid import Layers
 from earshot.fusion.measurement import Measurement
@@ -56,7 +57,10 @@ def candidate_cells(layers: Layers, params: Parameters) -> npt.NDArray[np.bool_]
 
 
 def find_regions(
-    layers: Layers, params: Parameters, looks: list[Measurement] | None = None
+    layers: Layers,
+    params: Parameters,
+    looks: list[Measurement] | None = None,
+    corroboration: Callable[[float, float], Corroboration] | None = None,
 ) -> list[Region]:
     """The candidate regions, most confident first.
 
@@ -65,7 +69,10 @@ def find_regions(
     one only that one. Given the `looks` that put sources on the map (and for every
     model but the paper's), regions their bearings do not explain are ghosts and go
     (see `explain_away`), and with `candidate_position` "bearings" each kept region is
-    placed where its looks' bearings cross best (see `triangulated`).
+    placed where its looks' bearings cross best (see `triangulated`). Given
+    `corroboration` (who of the poses covering a place heard it, see
+    `fusion.corroboration`), a region heard by less than `corroboration_share_min` of
+    them goes too: its bearings only cross.
     """
     mask = candidate_cells(layers, params)
     labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
@@ -103,9 +110,15 @@ def find_regions(
     if looks is None or params.sensor_model == "paper":
         return regions
     kept = explain_away(regions, looks, params)
-    if params.candidate_position == "centroid":
+    if params.candidate_position == "bearings":
+        kept = [triangulated(region, looks, params) for region in kept]
+    if corroboration is None:
         return kept
-    return [triangulated(region, looks, params) for region in kept]
+    return [
+        region
+        for region in kept
+        if corroboration(region.x_m, region.y_m).share >= params.corroboration_share_min
+    ]
 
 
 Bearing = tuple[int, int]

@@ -24,6 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from earshot.dsp.geometry import PairGeometry
+from earshot.fusion.corroboration import Corroboration, PoseEvidence
 from earshot.fusion.egonoise import EgoNoiseTracker, without_lags
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
@@ -81,6 +82,11 @@ class Looks:
     ego_lags: dict[str, tuple[float, ...]]
     """Each robot's ego lags found by then (`EgoNoiseTracker.known`)."""
     tolerance_samples: float
+    evidence: PoseEvidence
+    """The fusion's pose readings: the moment's are its first `evidence_count`, then
+    `pending_reading` (the reading of the pose not applied yet, look or not)."""
+    evidence_count: int
+    pending_reading: tuple[Measurement, ...]
 
     def source_looks(self) -> list[Measurement]:
         """The looks, less their bearings at their robots' ego lags (`Fusion.source_looks`)."""
@@ -89,6 +95,10 @@ class Looks:
             without_lags(look, self.ego_lags.get(look.robot, ()), self.tolerance_samples)
             for look in looks
         ]
+
+    def corroboration(self, x_m: float, y_m: float) -> Corroboration:
+        """Of the moment's poses that cover the place, how many heard a source there."""
+        return self.evidence.corroboration(x_m, y_m, self.evidence_count, self.pending_reading)
 
 
 @dataclass
@@ -118,6 +128,8 @@ class Fusion:
         self.ego_noise = EgoNoiseTracker(params)
         self.looks: list[Measurement] = []
         """The readings that put a source on the map (pose readings for pose models)."""
+        self.pose_evidence = PoseEvidence(params)
+        """Every pose reading (for pose models), to corroborate candidates with."""
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
@@ -183,6 +195,10 @@ class Fusion:
         """
         return self._looks_now((), self.ego_noise.known()).source_looks()
 
+    def corroboration(self, x_m: float, y_m: float) -> Corroboration:
+        """Of the poses fused so far that cover the place, how many heard a source there."""
+        return self._looks_now((), self.ego_noise.known()).corroboration(x_m, y_m)
+
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
         changed = EMPTY_RECT
@@ -196,6 +212,7 @@ class Fusion:
         """Apply the readings of the pose in progress; returns the cells it changed."""
         if self._group is not None and self._group.pending:
             reading, _ = self._pose_reading(self._group.pending, self.ego_noise.update)
+            self.pose_evidence.add(reading)
             self._compose(reading)
         group, self._group = self._group, None
         if group is None or group.readings == 0 or group.footprint.rect.empty:
@@ -214,15 +231,17 @@ class Fusion:
         """
         group = self._group
         look: tuple[Measurement, ...] = ()
+        pending_reading: tuple[Measurement, ...] = ()
         ego_lags = self.ego_noise.known()
         if group is not None and group.pending:
             reading, found = self._pose_reading(group.pending, self.ego_noise.would_find)
+            pending_reading = (reading,)
             ego_lags = self.ego_noise.known_after(reading.robot, found)
             group = group.composed_so_far()
             change = self._fold(group, reading)
             if change is not None and _is_look(reading, change):
                 look = (reading,)
-        looks = self._looks_now(look, ego_lags)
+        looks = self._looks_now(look, ego_lags, pending_reading)
         if group is None or group.readings == 0 or group.footprint.rect.empty:
             return EMPTY_RECT, looks
         return self._apply(group, layers), looks
@@ -267,7 +286,10 @@ class Fusion:
         return rect
 
     def _looks_now(
-        self, pending: tuple[Measurement, ...], ego_lags: dict[str, tuple[float, ...]]
+        self,
+        pending: tuple[Measurement, ...],
+        ego_lags: dict[str, tuple[float, ...]],
+        pending_reading: tuple[Measurement, ...] = (),
     ) -> Looks:
         return Looks(
             self.looks,
@@ -275,6 +297,9 @@ class Fusion:
             pending,
             ego_lags,
             self.params.ego_lag_tolerance_samples,
+            self.pose_evidence,
+            len(self.pose_evidence),
+            pending_reading,
         )
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:

@@ -39,6 +39,7 @@ from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import MicPositions, PairGeometry
 from earshot.export.victims import Victim
 from earshot.fusion.candidates import Hearing, HearingIndex, Region, find_regions
+from earshot.fusion.corroboration import Corroboration
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry, Layers
 from earshot.fusion.measurement import Measurement, join_poses
@@ -174,15 +175,16 @@ class _Candidates:
 class _Sighting:
     """What finding a map's candidates reads, taken at one moment; then read without the lock.
 
-    `layers` is the view's copy (`MapView.layers_copy`) and `looks` its looks of that
-    moment, which stay as they were; `fresh` are the log's measurements the hearing index
-    has not taken yet.
+    `layers` is the view's copy (`MapView.layers_copy`), `looks` its looks of that moment
+    and `corroboration` who of its poses then heard a place, which stay as they were;
+    `fresh` are the log's measurements the hearing index has not taken yet.
     """
 
     view: MapView
     version: int
     layers: Layers
     looks: Callable[[], list[Measurement]]
+    corroboration: Callable[[float, float], Corroboration]
     hearing: HearingIndex
     fresh: list[Measurement]
 
@@ -199,13 +201,21 @@ class _Found:
 def _sighting(view: MapView, hearing: HearingIndex, log: list[Measurement]) -> _Sighting:
     """What finding the view's candidates reads, now (`log`: the whole log)."""
     return _Sighting(
-        view, view.version, view.layers_copy(), view.source_looks, hearing, log[hearing.seen :]
+        view,
+        view.version,
+        view.layers_copy(),
+        view.source_looks,
+        view.corroboration,
+        hearing,
+        log[hearing.seen :],
     )
 
 
 def _find(sighting: _Sighting) -> _Found:
     """Find a sighting's candidate regions and who heard them; the lock need not be held."""
-    regions = find_regions(sighting.layers, sighting.view.params, sighting.looks())
+    regions = find_regions(
+        sighting.layers, sighting.view.params, sighting.looks(), sighting.corroboration
+    )
     sighting.hearing.add(sighting.fresh)
     heard = {region: sighting.hearing.hearing(region.x_m, region.y_m) for region in regions}
     return _Found(sighting, regions, heard)

@@ -17,6 +17,7 @@ import numpy as np
 import numpy.typing as npt
 
 from earshot.fusion.candidates import candidate_cells
+from earshot.fusion.corroboration import Corroboration
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
 from earshot.fusion.measurement import Measurement
@@ -31,6 +32,8 @@ class MapView:
 
     source_looks: Callable[[], list[Measurement]]
     """The looks of the map the view shows (the pending pose's too), for explaining away."""
+    corroboration: Callable[[float, float], Corroboration]
+    """Who of the view's poses (the pending one's too) heard a place, to corroborate with."""
 
     def __init__(self, fusion: Fusion, params: Parameters) -> None:
         """The view of `fusion` (fused with `params`); every cell counts as sent."""
@@ -121,6 +124,7 @@ class MapView:
         """Apply the fusion's pending pose to the view (`Fusion.flush_into`); its cells."""
         changed, looks = fusion.flush_into(self.layers)
         self.source_looks = looks.source_looks
+        self.corroboration = looks.corroboration
         return changed
 
 

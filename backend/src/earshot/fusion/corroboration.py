@@ -1,0 +1,181 @@
+"""Corroboration: of the poses that could hear a place, the share that heard a source there.
+
+A source that sounds through a mission is heard from nearly every pose that covers it:
+each such pose's evidence stands high at the lag the place makes there. Where bearings
+only cross (two or three poses' echoes, mirror images or a tone's aliases meeting at a
+ghost) the other poses that cover the place hold nothing at its lag. Explaining away
+(`candidates.explain_away`) weighs bearings, the peaks poses detected; corroboration
+weighs every pose that covers the place, heard there or not, and so tells the two
+apart.
+
+A pose covers a place within the reliable range D whose direction lies in its focus
+area, unless the pose was silent (its energy below T: nothing sounded, so nothing could
+be heard from it). It heard a source there when its evidence at the place's lag stands
+`HEARD_SIGNIFICANCE` noise deviations high, or when one of its peaks' zones holds the
+place (a source masked in the mean by a louder one is still among its peaks, see
+`measurement.pose_reading`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from earshot.fusion.measurement import Measurement
+from earshot.fusion.sensor_models import silent, zone_half_width_samples
+from earshot.params import Parameters
+
+FloatArray = npt.NDArray[np.float64]
+
+HEARD_SIGNIFICANCE = 3.0
+"""Evidence this many noise deviations high at a place's lag says the pose heard it.
+
+Uncorrelated noise alone stands so high at a given lag in 0.13 % of poses (one-sided
+Gaussian tail); a source the pose heard, even one too weak or too masked to be detected
+as a peak of its own (`peak_significance_min`), mostly does."""
+
+
+@dataclass(frozen=True)
+class Corroboration:
+    """How many poses cover a place (`covering`) and how many of them heard a source there."""
+
+    heard: int
+    covering: int
+
+    @property
+    def share(self) -> float:
+        """The share of the covering poses that heard the place; 1 when none covers it."""
+        return self.heard / self.covering if self.covering else 1.0
+
+
+class PoseEvidence:
+    """A map's pose readings, silent ones aside, as arrays to ask who heard a place.
+
+    Readings are taken one by one as the map is fused (`add`, cheap: a reference) and
+    turned into arrays when a question first needs them. The log only grows: a question
+    about the map as it stood after its first `count` readings reads those rows only,
+    so a snapshot may be asked while more readings arrive (from another thread too); it
+    is asked by one thread at a time (a station session's refreshes take turns).
+    """
+
+    def __init__(self, params: Parameters) -> None:
+        """No reading yet, for a map fused with `params`."""
+        self.params = params
+        self._taken: list[Measurement] = []
+        self._rows = 0
+        """How many of `_taken` the arrays hold."""
+        self._place = np.zeros((0, 4))
+        """Per row: the pair's centre x and y, its axis, its maximum lag K (samples)."""
+        self._evidence = np.zeros((0, 1))
+        """Per row: the evidence at lags -K … K, then zeros to the widest row's width."""
+        self._peaks = np.zeros((0, 1, 2))
+        """Per row and in-focus peak: its lag and its zone's half width (NaN: no peak)."""
+
+    def __len__(self) -> int:
+        """How many readings were taken so far."""
+        return len(self._taken)
+
+    def add(self, reading: Measurement) -> None:
+        """Take the map's next pose reading (a silent one is left out: it heard nothing)."""
+        if not silent(reading, self.params):
+            self._taken.append(reading)
+
+    def corroboration(
+        self, x_m: float, y_m: float, count: int, pending: Sequence[Measurement] = ()
+    ) -> Corroboration:
+        """Who of the first `count` readings taken, and of `pending`, heard the place."""
+        self._grow(count)
+        place, evidence, peaks = self._place[:count], self._evidence[:count], self._peaks[:count]
+        heard, covering = _heard(place, evidence, peaks, x_m, y_m, self.params)
+        extra = [r for r in pending if not silent(r, self.params)]
+        if extra:
+            more_heard, more_covering = _heard(*_rows(extra, self.params), x_m, y_m, self.params)
+            heard, covering = heard + more_heard, covering + more_covering
+        return Corroboration(heard, covering)
+
+    def _grow(self, count: int) -> None:
+        """Turn the readings taken up to `count` into rows of the arrays."""
+        if count <= self._rows:
+            return
+        place, evidence, peaks = _rows(self._taken[self._rows : count], self.params)
+        self._place = np.concatenate([self._place, place])
+        self._evidence = _stack_padded([self._evidence, evidence])
+        self._peaks = _stack_padded([self._peaks, peaks])
+        self._rows = count
+
+
+def _rows(
+    readings: Sequence[Measurement], params: Parameters
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The arrays' rows (see `PoseEvidence`) of these readings."""
+    place = np.array(
+        [(*r.pair.center_m, r.pair.axis_rad, r.pair.max_lag_samples) for r in readings],
+        dtype=np.float64,
+    ).reshape(-1, 4)
+    width = max((r.evidence.size for r in readings), default=1)
+    evidence = np.zeros((len(readings), width))
+    most_peaks = max((len(r.peak_lags_samples) for r in readings), default=1)
+    peaks = np.full((len(readings), max(most_peaks, 1), 2), np.nan)
+    sine_of_focus = math.sin(params.focus_half_angle_rad)
+    for row, reading in enumerate(readings):
+        evidence[row, : reading.evidence.size] = reading.evidence / max(
+            reading.noise_deviation, 1e-12
+        )
+        pair = reading.pair
+        in_focus = [
+            (lag, zone_half_width_samples(pair, lag, params))
+            for lag in reading.peak_lags_samples
+            if abs(lag) <= pair.max_lag_samples * sine_of_focus
+        ]
+        if in_focus:
+            peaks[row, : len(in_focus)] = in_focus
+    return place, evidence, peaks
+
+
+def _stack_padded(parts: list[FloatArray]) -> FloatArray:
+    """Rows of every part, one after the other, padded along axis 1 (zeros, or NaN for 3-D)."""
+    width = max(part.shape[1] for part in parts)
+    fill = np.nan if parts[0].ndim == 3 else 0.0
+    padded = [
+        np.pad(
+            part,
+            [(0, 0), (0, width - part.shape[1])] + [(0, 0)] * (part.ndim - 2),
+            constant_values=fill,
+        )
+        for part in parts
+    ]
+    stacked: FloatArray = np.concatenate(padded)
+    return stacked
+
+
+def _heard(
+    place: FloatArray,
+    evidence: FloatArray,
+    peaks: FloatArray,
+    x_m: float,
+    y_m: float,
+    params: Parameters,
+) -> tuple[int, int]:
+    """How many of the rows heard the place (x, y), and how many cover it."""
+    cx, cy, axis, k = place.T
+    dx, dy = x_m - cx, y_m - cy
+    lag = k * np.cos(np.arctan2(dy, dx) - axis)
+    covering = (np.hypot(dx, dy) <= params.reliable_range_m) & (
+        np.abs(lag) <= k * math.sin(params.focus_half_angle_rad)
+    )
+    # The evidence at the place's lag, interpolated between the integer lags around it.
+    max_integer_lag = np.round(k)
+    position = np.clip(lag + max_integer_lag, 0.0, 2.0 * max_integer_lag)
+    below = np.minimum(np.floor(position), np.maximum(2.0 * max_integer_lag - 1.0, 0.0))
+    fraction = position - below
+    rows, low = np.arange(lag.size), below.astype(np.intp)
+    high = np.minimum(low + 1, evidence.shape[1] - 1)
+    significance = (1.0 - fraction) * evidence[rows, low] + fraction * evidence[rows, high]
+    with np.errstate(invalid="ignore"):
+        in_zone = (np.abs(lag[:, np.newaxis] - peaks[..., 0]) <= peaks[..., 1]).any(axis=1)
+    heard = covering & ((significance >= HEARD_SIGNIFICANCE) | in_zone)
+    return int(heard.sum()), int(covering.sum())

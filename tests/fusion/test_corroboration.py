@@ -1,0 +1,202 @@
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.sectors import in_focus
+from earshot.fusion.candidates import find_regions
+from earshot.fusion.corroboration import HEARD_SIGNIFICANCE, Corroboration, PoseEvidence
+from earshot.fusion.fuse import Fusion
+from earshot.fusion.grid import GridGeometry
+from earshot.fusion.measurement import Measurement
+from earshot.fusion.sensor_models import silent, zone_residuals
+from earshot.params import Parameters
+
+PARAMS = Parameters()
+
+
+def pose_reading(
+    xy: tuple[float, float],
+    axis_rad: float,
+    heard: list[tuple[float, float]],
+    peaks: list[tuple[float, float]] | None = None,
+    energy_dbfs: float = -30.0,
+    noise_deviation: float = 1.0,
+    height: float = 10.0,
+) -> Measurement:
+    """A pose's reading whose evidence holds a lobe `height` high at each place `heard`."""
+    pair = PairGeometry(0.2, axis_rad, xy, 48000.0, 343.0)
+    lags = [pair.lag_samples_of_direction(math.atan2(y - xy[1], x - xy[0])) for x, y in heard]
+    integer_lags = np.arange(-pair.max_integer_lag, pair.max_integer_lag + 1)
+    evidence = np.zeros(integer_lags.size)
+    for lag in lags:
+        evidence += height * np.maximum(0.0, 1.0 - np.abs(integer_lags - lag) / 2.0)
+    peak_lags = [
+        pair.lag_samples_of_direction(math.atan2(y - xy[1], x - xy[0]))
+        for x, y in (heard if peaks is None else peaks)
+    ]
+    return Measurement(
+        robot="r1",
+        t_s=0.0,
+        pair=pair,
+        energy_dbfs=energy_dbfs,
+        evidence=evidence.astype(np.float32),
+        noise_deviation=noise_deviation,
+        peak_lags_samples=tuple(peak_lags),
+        peak_scores=(height,) * len(peak_lags),
+    )
+
+
+def index_of(readings: list[Measurement]) -> PoseEvidence:
+    index = PoseEvidence(PARAMS)
+    for r in readings:
+        index.add(r)
+    return index
+
+
+SOURCE = (3.0, 3.0)
+
+
+def test_the_poses_covering_a_place_and_those_that_heard_it_are_counted() -> None:
+    # Four poses around the source, each facing it broadside; a place beside the source
+    # is covered by all of them but heard by none (their lobes are at the source's lag).
+    poses = [(0.5, 0.5), (5.5, 0.5), (5.5, 5.5), (0.5, 5.5)]
+    readings = [pose_reading(xy, math.atan2(3 - xy[1], 3 - xy[0]) + 1.2, [SOURCE]) for xy in poses]
+    index = index_of(readings)
+    assert index.corroboration(*SOURCE, count=4) == Corroboration(4, 4)
+    beside = index.corroboration(3.0, 4.2, count=4)
+    assert beside.covering == 4
+    assert beside.heard < 4
+    assert Corroboration(0, 0).share == 1.0
+    assert Corroboration(3, 4).share == 0.75
+
+
+def test_a_place_out_of_range_out_of_focus_or_heard_by_a_silent_pose_is_not_covered() -> None:
+    near = pose_reading((0.0, 0.0), math.pi / 2, [SOURCE])
+    far = pose_reading((0.0, -4.0), math.pi / 2, [SOURCE])  # 8.1 m away, beyond D = 5 m
+    # A pair whose axis points at the source hears it at the end fire, outside the focus.
+    on_axis = pose_reading((1.0, 1.0), math.pi / 4, [SOURCE])
+    quiet = pose_reading((6.0, 0.0), math.pi / 2, [], peaks=[], energy_dbfs=-90.0)
+    assert silent(quiet, PARAMS)
+    index = index_of([near, far, on_axis, quiet])
+    assert index.corroboration(*SOURCE, count=len(index)) == Corroboration(1, 1)
+
+
+def test_a_peak_whose_zone_holds_the_place_hears_it_though_the_mean_does_not() -> None:
+    # A source masked in the mean by a louder one: its evidence is low, but the pose's
+    # window detections made it one of the pose's peaks.
+    masked = (1.0, 4.0)
+    reading = pose_reading((3.0, 0.0), 0.3, [SOURCE], peaks=[SOURCE, masked])
+    index = index_of([reading])
+    assert index.corroboration(*masked, count=1) == Corroboration(1, 1)
+    without_peak = index_of([pose_reading((3.0, 0.0), 0.3, [SOURCE])])
+    assert without_peak.corroboration(*masked, count=1) == Corroboration(0, 1)
+
+
+@pytest.mark.parametrize(("noise_deviation", "heard"), [(1.0, 1), (1.01, 0)])
+def test_heard_means_the_evidence_stands_the_significance_high(
+    noise_deviation: float, heard: int
+) -> None:
+    # Evidence HEARD_SIGNIFICANCE high at every lag: a deviation a little larger puts it
+    # just below.
+    reading = pose_reading((0.0, 0.0), 0.4, [], peaks=[], noise_deviation=noise_deviation)
+    flat = np.full(reading.evidence.size, HEARD_SIGNIFICANCE, dtype=np.float32)
+    reading = dataclasses.replace(reading, evidence=flat)
+    assert index_of([reading]).corroboration(*SOURCE, count=1) == Corroboration(heard, 1)
+
+
+def test_a_snapshot_reads_its_first_readings_and_its_pending_one_only() -> None:
+    heard = pose_reading((0.0, 0.0), 0.4, [SOURCE])
+    deaf = pose_reading((6.0, 0.0), 3.93, [(5.0, 4.0)], peaks=[])
+    index = index_of([heard])
+    assert index.corroboration(*SOURCE, count=1) == Corroboration(1, 1)
+    index.add(deaf)  # arrives after the snapshot of one reading
+    assert index.corroboration(*SOURCE, count=1) == Corroboration(1, 1)
+    assert index.corroboration(*SOURCE, count=1, pending=(deaf,)) == Corroboration(1, 2)
+    assert index.corroboration(*SOURCE, count=2) == Corroboration(1, 2)
+
+
+def reference(readings: list[Measurement], x_m: float, y_m: float) -> Corroboration:
+    """Reading by reading, with the sensor models' own functions."""
+    heard = covering = 0
+    for r in readings:
+        pair = r.pair
+        cx, cy = pair.center_m
+        lag = pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
+        if silent(r, PARAMS) or math.hypot(x_m - cx, y_m - cy) > PARAMS.reliable_range_m:
+            continue
+        if not in_focus(pair.angle_from_broadside_rad(lag), PARAMS.focus_half_angle_rad):
+            continue
+        k = pair.max_integer_lag
+        value = np.interp(lag, np.arange(-k, k + 1), r.evidence) / r.noise_deviation
+        covering += 1
+        heard += bool(value >= HEARD_SIGNIFICANCE or zone_residuals(r, x_m, y_m, PARAMS))
+    return Corroboration(heard, covering)
+
+
+def test_the_index_counts_as_reading_by_reading_for_mixed_pairs_asked_between_additions() -> None:
+    rng = np.random.default_rng(5)
+    readings = []
+    for i in range(60):
+        spacing = (0.1, 0.2, 0.3)[i % 3]
+        pair = PairGeometry(
+            spacing,
+            float(rng.uniform(-math.pi, math.pi)),
+            tuple(rng.uniform(0, 8, 2)),
+            48000.0,
+            343.0,
+        )
+        evidence = rng.normal(0.0, 2.0, pair.lag_count).astype(np.float32)
+        peaks = tuple(rng.uniform(-pair.max_lag_samples, pair.max_lag_samples, i % 4))
+        readings.append(
+            Measurement(
+                robot="r1",
+                t_s=float(i),
+                pair=pair,
+                energy_dbfs=-90.0 if i % 7 == 0 else -30.0,
+                evidence=evidence,
+                noise_deviation=float(rng.uniform(0.5, 1.5)),
+                peak_lags_samples=peaks,
+                peak_scores=(1.0,) * len(peaks),
+            )
+        )
+    index = PoseEvidence(PARAMS)
+    places = rng.uniform(0.0, 8.0, (25, 2))
+    added = 0
+    for done in (10, 35, 60):
+        for r in readings[added:done]:
+            index.add(r)
+        added = done
+        kept = [r for r in readings[:done] if not silent(r, PARAMS)]
+        assert len(index) == len(kept)
+        for x, y in places:
+            assert index.corroboration(x, y, count=len(index)) == reference(kept, x, y)
+
+
+def test_a_crossing_the_other_poses_did_not_hear_is_no_candidate() -> None:
+    # Five poses hear a source; three of them also hear an echo whose bearings cross at
+    # a ghost, which the other two cover but heard nothing at.
+    grid = GridGeometry.spanning(-1.0, -1.0, 8.0, 8.0, 0.05)
+    ghost = (5.0, 4.2)
+    middle = (4.0, 3.6)
+    poses = [(2.0, 1.0), (6.0, 1.5), (4.0, 0.5), (6.0, 6.5), (2.0, 5.5)]
+    measurements = []
+    for i, xy in enumerate(poses):
+        axis = math.atan2(middle[1] - xy[1], middle[0] - xy[0]) + math.pi / 2
+        places = [SOURCE, ghost] if i < 3 else [SOURCE]
+        measurements += [pose_reading(xy, axis, places) for _ in range(4)]
+    measurements = [dataclasses.replace(m, t_s=float(i)) for i, m in enumerate(measurements)]
+    # Misses that weigh little, so that the map keeps the ghost as echoes make it do.
+    params = PARAMS.model_copy(update={"miss_probability": 0.49})
+    fusion = Fusion(grid, params)
+    fusion.add_all(measurements)
+    assert fusion.corroboration(*ghost) == Corroboration(3, 5)
+    looks = fusion.source_looks()
+    everything = find_regions(fusion.layers, params, looks)
+    assert any(math.dist((r.x_m, r.y_m), ghost) < 0.3 for r in everything)
+    corroborated = find_regions(fusion.layers, params, looks, fusion.corroboration)
+    assert [math.dist((r.x_m, r.y_m), SOURCE) < 0.3 for r in corroborated] == [True]
+    lenient = params.model_copy(update={"corroboration_share_min": 0.5})
+    assert len(find_regions(fusion.layers, lenient, looks, fusion.corroboration)) == 2
