@@ -114,9 +114,15 @@ def test_the_fan_alone_makes_no_candidate() -> None:
     assert candidates(mission(source=False), Parameters()) == []
 
 
-def test_a_world_source_seen_at_one_lag_from_every_pose_is_not_ego_noise() -> None:
+@pytest.mark.parametrize("lag_errors", [(0.0,) * 6, (0.63, -0.56, 0.21, -0.7, 0.56, -0.28)])
+def test_a_world_source_seen_at_one_lag_from_every_pose_is_not_ego_noise(
+    lag_errors: tuple[float, ...],
+) -> None:
     # Poses on a circle round the source, each facing along the circle: the source is
-    # at the same robot-frame lag from all of them, yet one place explains them all.
+    # at the same robot-frame lag from all of them, yet one place explains them all,
+    # also when each lag is measured up to 0.7 samples off, as echoes pull them (with
+    # the grouping tolerance of 1 sample alone, three of these poses took it for the
+    # robot's noise).
     params = Parameters()
     tracker = EgoNoiseTracker(params)
     found = []
@@ -124,7 +130,7 @@ def test_a_world_source_seen_at_one_lag_from_every_pose_is_not_ego_noise() -> No
         angle = i * math.tau / 6
         x, y = SOURCE[0] + 2.0 * math.cos(angle), SOURCE[1] + 2.0 * math.sin(angle)
         pair = pair_at(x, y, angle + math.pi / 2 + 0.3)
-        lag = lag_of(pair, SOURCE)
+        lag = lag_of(pair, SOURCE) + lag_errors[i]
         reading = Measurement(
             "r1", float(i), pair, -30.0, np.zeros(57, np.float32), 1.0, (lag,), (0.5,)
         )

@@ -27,6 +27,16 @@ from earshot.params import Parameters
 HISTORY_POSES = 24
 """The last poses of each robot the test looks at: ego-noise is there at every pose."""
 
+PLACE_TOLERANCE_FACTOR = 2.0
+"""A place explains a pose's lag within this many times `ego_lag_tolerance_samples`.
+
+A robot-fixed noise's lag is steady to a fraction of a sample, which is what groups
+poses' lags as one; a world source's lags are each measured with the estimator's own
+error, and in rooms the floor's and ceiling's images pull them by 0.5 to 1.5 samples
+(see the README's accuracy section). Within the grouping tolerance alone, a voice kept
+at one relative bearing was taken for the robot's noise (an ego-noise tier's voice
+lost in 8 of 12 held-out draws, 4 with this factor)."""
+
 FloatArray = npt.NDArray[np.float64]
 
 
@@ -56,7 +66,8 @@ class EgoNoiseTracker:
         The ego lags are those of the reading's peaks that at least `ego_poses_min` of
         the robot's poses so far (and at least `ego_share_min` of them) also hold,
         within `ego_lag_tolerance_samples`, and that no one place within the reliable
-        range explains from all those poses.
+        range explains from all those poses (within `PLACE_TOLERANCE_FACTOR` times that
+        tolerance: a world source's lags carry the estimator's error).
         """
         history = self._history.setdefault(reading.robot, deque(maxlen=HISTORY_POSES))
         history.append(_pose_lags(reading))
@@ -122,7 +133,9 @@ class EgoNoiseTracker:
                 members.append((pose, nearest))
         if len(members) < needed:
             return False
-        return not explained_by_one_place(members, tolerance, self.params.reliable_range_m)
+        return not explained_by_one_place(
+            members, PLACE_TOLERANCE_FACTOR * tolerance, self.params.reliable_range_m
+        )
 
 
 def without_lags(
