@@ -378,10 +378,11 @@ def test_warm_up_loads_every_kernel_signature_fusion_calls() -> None:
     import sys
 
     kernels = (
-        "kernel.apply_pose, kernel.compose_reading, measurement.pose_peaks, footprint.bins_within"
+        "kernel.apply_pose, kernel.compose_reading, measurement.pose_peaks,"
+        " footprint.bins_within, sensor_models.zone_entries"
     )
     script = (
-        "from earshot.fusion import footprint, fuse, kernel, measurement\n"
+        "from earshot.fusion import footprint, fuse, kernel, measurement, sensor_models\n"
         f"kernels = [{kernels}]\n"
         "assert not any(k.signatures for k in kernels)\n"
         "fuse.warm_up()\n"
@@ -390,5 +391,6 @@ def test_warm_up_loads_every_kernel_signature_fusion_calls() -> None:
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     # apply_pose once; compose_reading for a quiet reading's shared, read-only miss table
-    # and for a heard reading's own change; the pose reading and a centred zone's run once.
-    assert done.stdout.split() == ["1", "2", "1", "1"]
+    # and for a heard reading's own change; the pose reading, a centred zone's run and a
+    # zone's change once.
+    assert done.stdout.split() == ["1", "2", "1", "1", "1"]

@@ -186,5 +186,5 @@ def test_models_change_only_the_entries_they_cover(model: str) -> None:
             continue
         changes += 1
         assert not change.delta[~table.covered].any()
-        assert not change.hit[~table.covered].any()
+        assert not change.flags[~table.covered].any()
     assert changes > 50

@@ -34,7 +34,8 @@ from earshot.params import Parameters
 
 GroupKey = tuple[str, int, int, int, float, float, float]
 
-_NO_BOUNDS = np.zeros(0, dtype=np.float32)
+_NO_VALUES = np.zeros(0, dtype=np.float32)
+_NO_FLAGS = np.zeros(0, dtype=np.uint8)
 
 
 @dataclass
@@ -47,13 +48,16 @@ class _PoseGroup:
     """The robot's and the pair of the pose's first reading."""
     footprint: Footprint
     table: LagTable
-    total: npt.NDArray[np.float32]
-    flags: npt.NDArray[np.uint8]
-    """Per entry, `COVERED` and, once a reading hits it, `HIT` (see `footprint.HIT`)."""
     readings: int = 0
-    low: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_BOUNDS)
+    total: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_VALUES)
+    """The first reading's delta itself (never written), then from the second reading on
+    the pose's own copy, which further readings compose into."""
+    flags: npt.NDArray[np.uint8] = field(default_factory=lambda: _NO_FLAGS)
+    """Per entry, `COVERED` and, once a reading hits it, `HIT` (see `footprint.HIT`):
+    the first reading's flags, replaced (never written) by each further reading."""
+    low: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_VALUES)
     """Made at the second reading: one reading's bounds are the model's own."""
-    high: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_BOUNDS)
+    high: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_VALUES)
     pending: list[Measurement] = field(default_factory=list)
 
     def composed_so_far(self) -> _PoseGroup:
@@ -61,7 +65,6 @@ class _PoseGroup:
         return replace(
             self,
             total=self.total.copy(),
-            flags=self.flags.copy(),
             low=self.low.copy(),
             high=self.high.copy(),
         )
@@ -162,15 +165,18 @@ class Fusion:
         if change is None:
             return None
         if group.readings == 0:
-            group.total += change.delta
+            # The pose's total, 0 + delta, is the first reading's delta (a change holds no -0).
+            group.total, group.flags = change.delta, change.flags
         else:
             if group.readings == 1:
-                # A second reading: the bounds, till now the model's own, become per entry.
+                # A second reading: the total becomes the pose's own, and the bounds, till
+                # now the model's own, per entry.
+                group.total = group.total.copy()
                 group.low, group.high = np.empty_like(group.total), np.empty_like(group.total)
             compose_reading(
                 group.total, group.low, group.high, change.delta, self._bounds, group.readings == 1
             )
-        group.flags |= change.hit
+            group.flags = group.flags | change.flags
         group.readings += 1
         return change
 
@@ -278,7 +284,6 @@ class Fusion:
         )
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
-        entries = table.covered.size
         return _PoseGroup(
             key=key,
             robot=measurement.robot,
@@ -287,14 +292,12 @@ class Fusion:
                 measurement.pair, table, self.layers.geometry, self.params.reliable_range_m
             ),
             table=table,
-            total=np.zeros(entries, dtype=np.float32),
-            flags=table.covered_flags.copy(),
         )
 
 
 def _is_look(measurement: Measurement, change: Change) -> bool:
     """Whether a reading puts a source on the map: it holds one, and hits some cell."""
-    return measurement.detected and bool(change.hit.any())
+    return measurement.detected and change.hits
 
 
 def _group_key(measurement: Measurement, grid: GridGeometry) -> GroupKey:

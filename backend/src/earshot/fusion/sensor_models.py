@@ -30,21 +30,30 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from earshot.compiled import compiled
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import in_focus
-from earshot.fusion.footprint import LagTable
+from earshot.fusion.footprint import HIT, LagTable
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters, SensorModelName
 
 FloatArray = npt.NDArray[np.float32]
+FlagArray = npt.NDArray[np.uint8]
 
 
 @dataclass(frozen=True)
 class Change:
-    """What one reading does to each table entry: `delta`, and which entries are hits."""
+    """What one reading does to each table entry: `delta`, and the entry's `flags`.
+
+    `flags` hold `COVERED` at the covered entries and `HIT` at those that count as hits
+    (see `footprint.HIT`), `hits` whether any does. Both arrays may be shared (kept per
+    table, read-only): the pose that takes them never writes them. `delta` holds no -0,
+    so that it is exactly the total of a pose of that one reading, 0 + delta.
+    """
 
     delta: FloatArray
-    hit: npt.NDArray[np.bool_]
+    flags: FlagArray
+    hits: bool
 
 
 @dataclass(frozen=True)
@@ -161,7 +170,7 @@ def _zone_change(
     table: LagTable,
     params: Parameters,
     zone: ZoneRule,
-    hit_delta: FloatArray | float,
+    hit_delta: FloatArray,
     miss_delta: float,
 ) -> Change | None:
     """The hard zone decision shared by the paper and log-odds models.
@@ -176,16 +185,43 @@ def _zone_change(
         lambda: np.where(covered, np.float32(miss_delta), np.float32(0.0)),
     )
     if silent(measurement, params):
-        return Change(misses, np.zeros(covered.shape, dtype=bool))
+        return Change(misses, table.covered_flags, False)
     if not measurement.detected:
         return None
+    runs = zone(measurement, table, params)
+    if not runs:
+        return Change(misses, table.covered_flags, False)
+    delta, flags, hits = zone_entries(
+        misses,
+        table.covered_flags,
+        hit_delta,
+        np.array([(run.start, run.stop) for run in runs], dtype=np.intp),
+    )
+    return Change(delta, flags, hits)
+
+
+@compiled
+def zone_entries(
+    misses: FloatArray,
+    covered_flags: FlagArray,
+    hit_delta: FloatArray,
+    runs: npt.NDArray[np.intp],
+) -> tuple[FloatArray, FlagArray, bool]:
+    """A detection's change and flags per entry, and whether any entry is a hit.
+
+    The covered entries of the zone's `runs` (rows of start, stop) gain `hit_delta`
+    and are hits; every other entry changes by `misses` (the covered ones lose).
+    """
     delta = misses.copy()
-    hit = np.zeros(covered.shape, dtype=bool)
-    for run in zone(measurement, table, params):
-        hit[run] = covered[run]
-        gain = hit_delta[run] if isinstance(hit_delta, np.ndarray) else hit_delta
-        np.copyto(delta[run], gain, where=hit[run])
-    return Change(delta, hit)
+    flags = covered_flags.copy()
+    hits = False
+    for run in range(runs.shape[0]):
+        for entry in range(runs[run, 0], runs[run, 1]):
+            if covered_flags[entry]:
+                delta[entry] = hit_delta[entry]
+                flags[entry] = covered_flags[entry] | HIT
+                hits = True
+    return delta, flags, hits
 
 
 _PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, FloatArray]] = {}
@@ -208,7 +244,12 @@ def _kept_per_table(
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
-    return _zone_change(measurement, table, params, sector_zone, params.delta, -params.delta)
+    hit_delta = _kept_per_table(
+        table,
+        ("hit", params.delta),
+        lambda: np.full(table.covered.shape, params.delta, dtype=np.float32),
+    )
+    return _zone_change(measurement, table, params, sector_zone, hit_delta, -params.delta)
 
 
 def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
@@ -241,7 +282,7 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     miss = logit(params.miss_probability)
     if silent(measurement, params):
         delta = np.where(covered, miss, 0.0).astype(np.float32)
-        return Change(delta, np.zeros(covered.shape, dtype=bool))
+        return Change(delta, table.covered_flags, False)
     max_lag = table.geometry.max_integer_lag
     evidence = np.interp(table.lag_samples, np.arange(-max_lag, max_lag + 1), measurement.evidence)
     significance = evidence / max(measurement.noise_deviation, 1e-12)
@@ -250,7 +291,9 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     )
     belief = np.where(belief > 0, belief * _range_weight(table, params), belief)
     delta = np.where(covered, belief, 0.0).astype(np.float32)
-    return Change(delta, covered & (delta > 0))
+    delta += np.float32(0.0)  # a belief of -0 (or rounding to it) becomes 0: see `Change`
+    hit = covered & (delta > 0)
+    return Change(delta, table.covered_flags | hit, bool(hit.any()))
 
 
 def _paper_bounds(params: Parameters) -> tuple[float, float]:
