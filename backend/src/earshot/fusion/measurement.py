@@ -131,8 +131,8 @@ def pose_reading(
     # differ, while the significance test of the peaks is not fooled by the gain.
     averaged = loud or readings
     middle = readings[len(readings) // 2]
-    deviation = math.sqrt(sum(m.noise_deviation**2 for m in averaged)) / len(averaged)
-    mean_power = sum(10.0 ** (m.energy_dbfs / 10.0) for m in averaged) / len(averaged)
+    deviation = math.sqrt(sum([m.noise_deviation**2 for m in averaged])) / len(averaged)
+    mean_power = sum([10.0 ** (m.energy_dbfs / 10.0) for m in averaged]) / len(averaged)
     # Each loud window's strongest detection, and its significance in its window.
     detections: list[float] = []
     for m in loud:
@@ -144,7 +144,7 @@ def pose_reading(
         deviation,
         np.array(set_aside_lags, dtype=np.float64),
         np.array(detections, dtype=np.float64).reshape(-1, 2),
-        band_main_lobe_half_width(pair.sample_rate_hz, params) if detections else 0.0,
+        _band_lobe_half_width(pair.sample_rate_hz, params) if detections else 0.0,
         pair.max_lag_samples,
         params.peak_significance_min,
         params.max_sources,
@@ -160,6 +160,22 @@ def pose_reading(
         peak_lags_samples=tuple(lags.tolist()),
         peak_scores=tuple(scores.tolist()),
     )
+
+
+_BAND_LOBES: dict[tuple[int, float], tuple[Parameters, float]] = {}
+"""The band's main lobe per parameters (by identity) and rate, and the parameters."""
+
+
+def _band_lobe_half_width(sample_rate_hz: float, params: Parameters) -> float:
+    """`band_main_lobe_half_width`, kept per parameters object: hashing them costs 1-3 µs."""
+    cached = _BAND_LOBES.get((id(params), sample_rate_hz))
+    if cached is not None and cached[0] is params:
+        return cached[1]
+    half_width = band_main_lobe_half_width(sample_rate_hz, params)
+    if len(_BAND_LOBES) >= 32:
+        _BAND_LOBES.clear()
+    _BAND_LOBES[(id(params), sample_rate_hz)] = (params, half_width)
+    return half_width
 
 
 WINDOW_AGREEMENT_SAMPLES = 1.5
