@@ -170,20 +170,14 @@ def _zone_change(
     table: LagTable,
     params: Parameters,
     zone: ZoneRule,
-    hit_delta: FloatArray,
-    miss_delta: float,
+    deltas: ZoneDeltas,
 ) -> Change | None:
     """The hard zone decision shared by the paper and log-odds models.
 
-    Every covered entry loses `miss_delta`; the covered entries of the zone gain
-    `hit_delta` instead.
+    Every covered entry loses (the `deltas`' misses); the covered entries of the zone
+    gain (their hits) instead.
     """
-    covered = table.covered
-    misses = _kept_per_table(
-        table,
-        ("miss", miss_delta),
-        lambda: np.where(covered, np.float32(miss_delta), np.float32(0.0)),
-    )
+    hit_delta, misses = deltas
     if silent(measurement, params):
         return Change(misses, table.covered_flags, False)
     if not measurement.detected:
@@ -224,19 +218,26 @@ def zone_entries(
     return delta, flags, hits
 
 
-_PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, FloatArray]] = {}
-"""Changes kept per table (by identity) and the parameters they were made with."""
+ZoneDeltas = tuple[FloatArray, FloatArray]
+"""A hard zone model's change per table entry at a hit, and at a miss (0 where not covered)."""
+
+_PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, ZoneDeltas]] = {}
+"""Zone deltas kept per table (by identity) and the parameters they were made with."""
 
 
-def _kept_per_table(
-    table: LagTable, key: tuple[object, ...], make: Callable[[], FloatArray]
-) -> FloatArray:
-    """`make()` for this table and `key`, made once and kept read-only."""
+def _zone_deltas(
+    table: LagTable, key: tuple[object, ...], hit_delta: Callable[[], FloatArray], miss: float
+) -> ZoneDeltas:
+    """The deltas of a hits table `hit_delta()` and a miss, for this table and `key`.
+
+    Made once and kept read-only.
+    """
     cached = _PER_TABLE.get((id(table), key))
     if cached is not None and cached[0] is table:
         return cached[1]
-    made = make()
-    made.setflags(write=False)
+    made = hit_delta(), np.where(table.covered, np.float32(miss), np.float32(0.0))
+    for deltas in made:
+        deltas.setflags(write=False)
     if len(_PER_TABLE) >= 128:
         _PER_TABLE.clear()
     _PER_TABLE[(id(table), key)] = (table, made)
@@ -244,12 +245,14 @@ def _kept_per_table(
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
-    hit_delta = _kept_per_table(
+    delta = params.delta
+    deltas = _zone_deltas(
         table,
-        ("hit", params.delta),
-        lambda: np.full(table.covered.shape, params.delta, dtype=np.float32),
+        ("paper", delta),
+        lambda: np.full(table.covered.shape, delta, dtype=np.float32),
+        -delta,
     )
-    return _zone_change(measurement, table, params, sector_zone, hit_delta, -params.delta)
+    return _zone_change(measurement, table, params, sector_zone, deltas)
 
 
 def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
@@ -259,22 +262,18 @@ def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
     return weight
 
 
-def _log_odds_hit_delta(table: LagTable, params: Parameters) -> FloatArray:
-    """The hit change per entry: the hit log-odds, weakened with range; kept per table."""
-    ref, probability = params.range_weight_ref_m, params.hit_probability
-    return _kept_per_table(
-        table,
-        ("hit", ref, probability),
-        lambda: (logit(probability) * _range_weight(table, params)).astype(np.float32),
-    )
-
-
 def _log_odds_change(
     measurement: Measurement, table: LagTable, params: Parameters
 ) -> Change | None:
-    hit_delta = _log_odds_hit_delta(table, params)
-    miss_delta = logit(params.miss_probability)
-    return _zone_change(measurement, table, params, centred_zone, hit_delta, miss_delta)
+    # The hit's log-odds weakened with range, the miss's as they are.
+    hit, miss = params.hit_probability, params.miss_probability
+    deltas = _zone_deltas(
+        table,
+        ("log-odds", params.range_weight_ref_m, hit, miss),
+        lambda: (logit(hit) * _range_weight(table, params)).astype(np.float32),
+        logit(miss),
+    )
+    return _zone_change(measurement, table, params, centred_zone, deltas)
 
 
 def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
