@@ -205,13 +205,18 @@ class Footprint:
     square: Square
 
 
-def footprint(pair: PairGeometry, table: LagTable, grid: GridGeometry, range_m: float) -> Footprint:
-    """The footprint of a pair placed in the map frame, clipped to the grid."""
-    row, col = grid.cell_of(*pair.center_m)
+def footprint(
+    cell: tuple[int, int], steps: int, table: LagTable, grid: GridGeometry, range_m: float
+) -> Footprint:
+    """The footprint of a pair placed in the map frame, clipped to the grid.
+
+    The pair's centre lies in `cell` (row and column, `GridGeometry.cell_of`), its axis
+    `steps` of `AXIS_STEP_RAD` from the map's x (`axis_step`).
+    """
+    row, col = cell
     square = _square(grid.cell_m, range_m, table.world_sectors, table.geometry.max_lag_samples)
     reach = square.direction_range.shape[0] // 2
     row0, col0 = max(0, row - reach), max(0, col - reach)
-    steps = axis_step(pair.axis_rad)
     return Footprint(
         Rect(row0, min(grid.height, row + reach + 1), col0, min(grid.width, col + reach + 1)),
         (row0 - (row - reach), col0 - (col - reach)),

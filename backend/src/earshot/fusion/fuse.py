@@ -26,7 +26,7 @@ import numpy.typing as npt
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.egonoise import EgoNoiseTracker, without_lags
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
-from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect
+from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect, bounding
 from earshot.fusion.kernel import apply_pose, compose_reading
 from earshot.fusion.measurement import Measurement, pose_reading
 from earshot.fusion.sensor_models import SENSOR_MODELS, Change
@@ -191,12 +191,13 @@ class Fusion:
 
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
-        changed = EMPTY_RECT
+        changed = []
         for measurement in measurements:
             rect = self.add(measurement)
             if rect is not EMPTY_RECT:  # most readings close no pose
-                changed = changed.union(rect)
-        return changed.union(self.flush())
+                changed.append(rect)
+        changed.append(self.flush())
+        return bounding(changed)
 
     def flush(self) -> Rect:
         """Apply the readings of the pose in progress; returns the cells it changed."""
@@ -284,12 +285,13 @@ class Fusion:
         )
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
+        _, row, col, steps, *_ = key
         return _PoseGroup(
             key=key,
             robot=measurement.robot,
             pair=measurement.pair,
             footprint=footprint(
-                measurement.pair, table, self.layers.geometry, self.params.reliable_range_m
+                (row, col), steps, table, self.layers.geometry, self.params.reliable_range_m
             ),
             table=table,
         )

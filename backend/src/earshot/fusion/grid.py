@@ -102,6 +102,19 @@ class Rect:
 EMPTY_RECT = Rect(0, 0, 0, 0)
 
 
+def bounding(rects: list[Rect]) -> Rect:
+    """The smallest rectangle holding them all: their `Rect.union`, in one pass."""
+    held = [rect for rect in rects if not rect.empty]
+    if not held:
+        return EMPTY_RECT
+    return Rect(
+        min(rect.row0 for rect in held),
+        max(rect.row1 for rect in held),
+        min(rect.col0 for rect in held),
+        max(rect.col1 for rect in held),
+    )
+
+
 class Layers:
     """The paper's four layers, one value per cell.
 
