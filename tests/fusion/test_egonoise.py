@@ -1,11 +1,17 @@
 import math
+from collections import deque
 
 import numpy as np
 import pytest
 
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.candidates import find_regions
-from earshot.fusion.egonoise import EgoNoiseTracker, PoseLags, explained_by_one_place
+from earshot.fusion.egonoise import (
+    HISTORY_POSES,
+    EgoNoiseTracker,
+    PoseLags,
+    explained_by_one_place,
+)
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
@@ -157,3 +163,65 @@ def test_bearings_heard_before_the_fan_was_known_explain_nothing_once_it_is() ->
     assert all(abs(lag - FAN_LAG) > 1.0 for look in cleaned for lag in look.peak_lags_samples)
     # What no ego lag touches is left as it was.
     assert cleaned[-1] is fusion.looks[-1]
+
+
+def plain_ego_lags(
+    history: deque[PoseLags], reading: Measurement, params: Parameters
+) -> tuple[float, ...]:
+    """The ego test pose by pose, as it was before the history's sorted lags ruled lags out."""
+    tolerance = params.ego_lag_tolerance_samples
+    if len(history) < params.ego_poses_min:
+        return ()
+    found = []
+    for lag in reading.peak_lags_samples:
+        needed = max(params.ego_poses_min, math.ceil(params.ego_share_min * len(history)))
+        members = []
+        for pose in history:
+            gaps = [abs(other - lag) for other in pose.lags_samples]
+            within = [i for i, gap in enumerate(gaps) if gap <= tolerance]
+            if within:
+                nearest = min(within, key=lambda i: gaps[i])  # the first of equals
+                members.append((pose, pose.lags_samples[nearest]))
+        if len(members) >= needed and not explained_by_one_place(
+            members, tolerance, params.reliable_range_m
+        ):
+            found.append(lag)
+    return tuple(found)
+
+
+@pytest.mark.parametrize("tolerance", [1.0, 0.25])
+def test_the_ego_test_is_the_plain_pose_by_pose_one(tolerance: float) -> None:
+    # Two robots wandering, their lags drawn near a few recurring ones (a fan's, and
+    # lags a tolerance apart, at the edge of it), some poses heard past HISTORY_POSES.
+    params = Parameters(ego_lag_tolerance_samples=tolerance)
+    rng = np.random.default_rng(9)
+    tracker = EgoNoiseTracker(params)
+    histories: dict[str, deque[PoseLags]] = {}
+    recurring = np.array([-9.6, -9.6 + tolerance, 3.0, 3.0 - tolerance, 20.0])
+    found = 0
+    for pose in range(4 * HISTORY_POSES):
+        robot = f"r{pose % 2}"
+        x, y = rng.uniform(0.0, 6.0, 2)
+        pair = pair_at(float(x), float(y), float(rng.uniform(-math.pi, math.pi)))
+        count = int(rng.integers(0, 4))
+        lags = rng.choice(recurring, count) + rng.choice([0.0, 0.0, 1e-9, -1e-9], count)
+        peaks = tuple(float(lag) for lag in lags)
+        if pose % 17 == 5:
+            peaks = (*peaks, math.nan)
+        reading = Measurement(
+            robot,
+            float(pose),
+            pair,
+            -30.0,
+            np.zeros(57, np.float32),
+            1.0,
+            peaks,
+            (0.5,) * len(peaks),
+        )
+        history = histories.setdefault(robot, deque(maxlen=HISTORY_POSES))
+        history.append(PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, peaks))
+        expected = plain_ego_lags(history, reading, params)
+        assert tracker.would_find(reading) == expected
+        assert tracker.update(reading) == expected
+        found += len(expected)
+    assert found > 10

@@ -14,6 +14,7 @@ so that a live map fused reading by reading and a replay of the same log agree.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
 from dataclasses import dataclass, replace
@@ -40,13 +41,46 @@ class PoseLags:
     lags_samples: tuple[float, ...]
 
 
+class PoseHistory:
+    """A robot's last pose readings (up to `HISTORY_POSES`), oldest first, and their lags sorted."""
+
+    def __init__(self) -> None:
+        """No pose yet."""
+        self.poses: deque[PoseLags] = deque(maxlen=HISTORY_POSES)
+        self._sorted_lags: list[float] = []
+        """Every lag of the poses but NaNs (which lie near none), ascending."""
+
+    def append(self, pose: PoseLags) -> None:
+        """Record a pose, leaving the oldest out past `HISTORY_POSES`."""
+        if len(self.poses) == HISTORY_POSES:
+            for lag in self.poses[0].lags_samples:
+                if lag == lag:  # not NaN
+                    self._sorted_lags.remove(lag)
+        self.poses.append(pose)
+        for lag in pose.lags_samples:
+            if lag == lag:
+                bisect.insort(self._sorted_lags, lag)
+
+    def lags_near(self, lag: float, within: float) -> int:
+        """How many of the poses' lags lie within `within` of `lag` (all, for a NaN lag)."""
+        lags = self._sorted_lags
+        return bisect.bisect_right(lags, lag + within) - bisect.bisect_left(lags, lag - within)
+
+    def copy(self) -> PoseHistory:
+        """A history of the same poses, to record more in without changing this one."""
+        copied = PoseHistory()
+        copied.poses.extend(self.poses)
+        copied._sorted_lags = self._sorted_lags.copy()
+        return copied
+
+
 class EgoNoiseTracker:
     """Finds each robot's ego-noise lags from its pose readings, one pose at a time."""
 
     def __init__(self, params: Parameters) -> None:
         """No pose seen yet; the thresholds come from the `ego_*` parameters."""
         self.params = params
-        self._history: dict[str, deque[PoseLags]] = {}
+        self._history: dict[str, PoseHistory] = {}
         self._known: dict[str, tuple[float, ...]] = {}
         """Each robot's ego lags found so far: replaced when a pose finds some, never changed."""
 
@@ -58,7 +92,9 @@ class EgoNoiseTracker:
         within `ego_lag_tolerance_samples`, and that no one place within the reliable
         range explains from all those poses.
         """
-        history = self._history.setdefault(reading.robot, deque(maxlen=HISTORY_POSES))
+        history = self._history.get(reading.robot)
+        if history is None:
+            history = self._history[reading.robot] = PoseHistory()
         history.append(_pose_lags(reading))
         found = self._ego_lags(reading, history)
         self._known = self.known_after(reading.robot, found)
@@ -69,7 +105,8 @@ class EgoNoiseTracker:
 
         Costs a copy of the robot's history (at most `HISTORY_POSES` poses) beside the test.
         """
-        history = deque(self._history.get(reading.robot, ()), maxlen=HISTORY_POSES)
+        recorded = self._history.get(reading.robot)
+        history = PoseHistory() if recorded is None else recorded.copy()
         history.append(_pose_lags(reading))
         return self._ego_lags(reading, history)
 
@@ -98,18 +135,23 @@ class EgoNoiseTracker:
             known = (*(other for other in known if abs(other - lag) > tolerance), lag)
         return {**self._known, robot: known}
 
-    def _ego_lags(self, reading: Measurement, history: deque[PoseLags]) -> tuple[float, ...]:
+    def _ego_lags(self, reading: Measurement, history: PoseHistory) -> tuple[float, ...]:
         """The reading's peaks that are ego-noise, given the robot's history up to it."""
-        if len(history) < self.params.ego_poses_min:
+        if len(history.poses) < self.params.ego_poses_min:
             return ()
         return tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
 
-    def _is_ego(self, lag: float, history: deque[PoseLags]) -> bool:
+    def _is_ego(self, lag: float, history: PoseHistory) -> bool:
         tolerance = self.params.ego_lag_tolerance_samples
-        needed = max(self.params.ego_poses_min, math.ceil(self.params.ego_share_min * len(history)))
+        poses = history.poses
+        needed = max(self.params.ego_poses_min, math.ceil(self.params.ego_share_min * len(poses)))
+        # The lags within twice the tolerance (room for rounding) outnumber the poses
+        # holding one within it: too few, and no pose need be looked at.
+        if history.lags_near(lag, 2 * tolerance) < needed:
+            return False
         members: list[tuple[PoseLags, float]] = []
-        for seen, pose in enumerate(history):
-            if len(members) + len(history) - seen < needed:
+        for seen, pose in enumerate(poses):
+            if len(members) + len(poses) - seen < needed:
                 return False  # too few poses left to hold it
             # The pose's lag nearest to this one within the tolerance (the first of equals).
             nearest: float | None = None
