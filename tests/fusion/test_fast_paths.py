@@ -22,6 +22,7 @@ from earshot.dsp.peaks import (
     lags_within,
     positive_lobe,
 )
+from earshot.dsp.sectors import in_focus
 from earshot.fusion.footprint import COVERED, lag_table
 from earshot.fusion.kernel import apply_pose, clip, compose_reading
 from earshot.fusion.measurement import Measurement, mean_evidence, pose_reading
@@ -370,7 +371,41 @@ def test_a_lag_tables_entries_within_a_width_are_the_mask_numpy_computes(spacing
     evidence = np.zeros(pair.lag_count, np.float32)
     reading = Measurement("r", 0.0, pair, -20.0, evidence, 1.0, (3.2, -80.0), (1.0, 1.0))
     width = zone_half_width_samples(pair, 3.2, params)
-    assert centred_zone(reading, table, params) == [table.entries_within(3.2, width)]
+    run = table.entries_within(3.2, width)
+    assert centred_zone(reading, table, params).tolist() == [[run.start, run.stop]]
+
+
+@pytest.mark.parametrize("spacing_m", [0.1, 0.2])
+def test_centred_zones_are_the_plain_runs_of_each_in_focus_peak(spacing_m: float) -> None:
+    rng = np.random.default_rng(8)
+    pair = PairGeometry(spacing_m, 0.0, (0.0, 0.0), 48000.0, 343.0)
+    k = pair.max_lag_samples
+    for trial in range(400):
+        params = Parameters(
+            lag_uncertainty_samples=float(rng.choice([0.0, 0.5, 1.0, 3.0])),
+            sector_width_rad=float(rng.uniform(0.0, 0.3)),
+            focus_half_angle_rad=float(rng.uniform(0.2, math.pi / 2)),
+        )
+        table = lag_table(pair, params.sector_width_rad, params.focus_half_angle_rad, 5.0)
+        # Peaks anywhere, beyond ±k too, at the focus area's edge, and a lag uncertainty
+        # away from a fine bin's centre (a tie, where the sector is the narrower).
+        lags = [*rng.uniform(-1.2 * k, 1.2 * k, int(rng.integers(0, 4)))]
+        if trial % 4 == 0:
+            lags.append(k * math.sin(params.focus_half_angle_rad) * float(rng.choice([-1, 1])))
+        if trial % 4 == 1:
+            centre = float(rng.choice(table.fine_lag_samples))
+            lags.append(centre + params.lag_uncertainty_samples * float(rng.choice([-1, 1])))
+        peaks = tuple(float(lag) for lag in lags)
+        evidence = np.zeros(pair.lag_count, np.float32)
+        reading = Measurement("r", 0.0, pair, -20.0, evidence, 1.0, peaks, (1.0,) * len(peaks))
+        geometry = table.geometry
+        expected = [
+            table.entries_within(lag, zone_half_width_samples(geometry, lag, params))
+            for lag in peaks
+            if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad)
+        ]
+        runs = centred_zone(reading, table, params).tolist()
+        assert runs == [[run.start, run.stop] for run in expected], trial
 
 
 def test_warm_up_loads_every_kernel_signature_fusion_calls() -> None:
@@ -379,7 +414,7 @@ def test_warm_up_loads_every_kernel_signature_fusion_calls() -> None:
 
     kernels = (
         "kernel.apply_pose, kernel.compose_reading, measurement.pose_peaks,"
-        " footprint.bins_within, sensor_models.zone_entries"
+        " sensor_models.zone_entries, sensor_models.centred_runs"
     )
     script = (
         "from earshot.fusion import footprint, fuse, kernel, measurement, sensor_models\n"
@@ -391,6 +426,6 @@ def test_warm_up_loads_every_kernel_signature_fusion_calls() -> None:
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     # apply_pose once; compose_reading for a quiet reading's shared, read-only miss table
-    # and for a heard reading's own change; the pose reading, a centred zone's run and a
-    # zone's change once.
+    # and for a heard reading's own change; the pose reading, a zone's change and the
+    # centred zones' runs once.
     assert done.stdout.split() == ["1", "2", "1", "1", "1"]

@@ -33,12 +33,14 @@ import numpy.typing as npt
 from earshot.compiled import compiled
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import in_focus
-from earshot.fusion.footprint import HIT, LagTable
+from earshot.fusion.footprint import HIT, RANGE_BINS, LagTable, bins_within
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters, SensorModelName
 
 FloatArray = npt.NDArray[np.float32]
 FlagArray = npt.NDArray[np.uint8]
+Runs = npt.NDArray[np.intp]
+"""Runs of table entries, one a row: start and past-the-last entry."""
 
 
 @dataclass(frozen=True)
@@ -93,18 +95,19 @@ def detected_sectors(measurement: Measurement, table: LagTable, params: Paramete
     }
 
 
-def sector_zone(measurement: Measurement, table: LagTable, params: Parameters) -> list[slice]:
+def sector_zone(measurement: Measurement, table: LagTable, params: Parameters) -> Runs:
     """The paper's zone: the table entries in the fixed sectors of the in-focus peaks.
 
     Each sector's entries are one run (see `LagTable.entries_of_sector`).
     """
-    return [
+    runs = [
         table.entries_of_sector(sector)
         for sector in sorted(detected_sectors(measurement, table, params))
     ]
+    return np.array([(run.start, run.stop) for run in runs], dtype=np.intp).reshape(-1, 2)
 
 
-def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) -> list[slice]:
+def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) -> Runs:
     """A zone centred on each in-focus peak's own lag, at least one sector wide.
 
     The paper's fixed sectors put a source that sits near a sector boundary outside the
@@ -114,14 +117,45 @@ def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) 
     error (`lag_uncertainty_samples`, from echoes) is the same in samples at every
     angle, so towards the pair's axis, where one lag spans many degrees, the zone
     widens, and widens more on the axis's side, as the lag-to-angle map does. Each
-    peak's zone is one run of table entries (see `LagTable.entries_within`).
+    peak's zone is one run of table entries (see `LagTable.entries_within`), all of
+    them found in one compiled call (`centred_runs`).
     """
-    geometry = table.geometry
-    return [
-        table.entries_within(lag, zone_half_width_samples(geometry, lag, params))
-        for lag in measurement.peak_lags_samples
-        if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad)
-    ]
+    return centred_runs(
+        np.array(measurement.peak_lags_samples, dtype=np.float64),
+        table.fine_lag_samples,
+        table.geometry.max_lag_samples,
+        params.focus_half_angle_rad,
+        params.lag_uncertainty_samples,
+        params.sector_width_rad,
+    )
+
+
+@compiled
+def centred_runs(
+    lags_samples: npt.NDArray[np.float64],
+    fine_lag_samples: npt.NDArray[np.float64],
+    max_lag_samples: float,
+    focus_half_angle_rad: float,
+    lag_uncertainty_samples: float,
+    sector_width_rad: float,
+) -> Runs:
+    """The runs of entries of the in-focus lags' centred zones (`centred_zone`).
+
+    The formulas of `PairGeometry.angle_from_broadside_rad`, `in_focus`,
+    `zone_half_width_samples` and `LagTable.entries_within`, compiled.
+    """
+    runs = np.empty((lags_samples.size, 2), dtype=np.intp)
+    found = 0
+    for lag in lags_samples:
+        theta = math.asin(max(-1.0, min(1.0, lag / max_lag_samples)))
+        if abs(theta) <= focus_half_angle_rad:
+            half_sector = max_lag_samples * math.cos(theta) * sector_width_rad / 2
+            half_width = max(lag_uncertainty_samples, half_sector)
+            first, past_last = bins_within(fine_lag_samples, lag, half_width)
+            runs[found, 0] = first * (RANGE_BINS + 1)
+            runs[found, 1] = past_last * (RANGE_BINS + 1)
+            found += 1
+    return runs[:found]
 
 
 def zone_half_width_samples(
@@ -161,7 +195,7 @@ def zone_residuals(
     return holding
 
 
-ZoneRule = Callable[[Measurement, LagTable, Parameters], list[slice]]
+ZoneRule = Callable[[Measurement, LagTable, Parameters], Runs]
 """The runs of table entries a detection's sources are in."""
 
 
@@ -183,14 +217,9 @@ def _zone_change(
     if not measurement.detected:
         return None
     runs = zone(measurement, table, params)
-    if not runs:
+    if not runs.size:
         return Change(misses, table.covered_flags, False)
-    delta, flags, hits = zone_entries(
-        misses,
-        table.covered_flags,
-        hit_delta,
-        np.array([(run.start, run.stop) for run in runs], dtype=np.intp),
-    )
+    delta, flags, hits = zone_entries(misses, table.covered_flags, hit_delta, runs)
     return Change(delta, flags, hits)
 
 
@@ -199,7 +228,7 @@ def zone_entries(
     misses: FloatArray,
     covered_flags: FlagArray,
     hit_delta: FloatArray,
-    runs: npt.NDArray[np.intp],
+    runs: Runs,
 ) -> tuple[FloatArray, FlagArray, bool]:
     """A detection's change and flags per entry, and whether any entry is a hit.
 
