@@ -1,4 +1,5 @@
-"""`Fusion.flush_into` against what it replaces: a deep copy of the fusion, flushed.
+"""`Fusion.flush_into` against what it replaces: a deep copy of the fusion, flushed (and
+`Fusion.add_all` against `Fusion.add` one by one).
 
 A mission of three robots round one source, two of them with a fan (ego-noise) of their
 own, one stopping once off the grid, their batches interleaved at random so that poses
@@ -16,7 +17,7 @@ import pytest
 
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.fuse import Fusion
-from earshot.fusion.grid import GridGeometry, Layers
+from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters
 
@@ -152,3 +153,21 @@ def test_flush_into_with_no_pose_in_progress_changes_nothing() -> None:
     assert rect.empty
     assert_same_layers(view, fusion.layers)
     assert_same_looks(looks.source_looks(), fusion.source_looks())
+
+
+@pytest.mark.parametrize("sensor_model", ["log-odds", "soft", "paper"])
+def test_add_all_is_add_one_by_one(sensor_model: str) -> None:
+    params = Parameters(sensor_model=sensor_model)  # type: ignore[arg-type]
+    measurements = mission()
+    at_once, one_by_one = Fusion(GRID, params), Fusion(GRID, params)
+    changed = at_once.add_all(measurements)
+    expected = EMPTY_RECT
+    for measurement in measurements:
+        expected = expected.union(one_by_one.add(measurement))
+    expected = expected.union(one_by_one.flush())
+    assert changed == expected
+    assert not changed.empty
+    assert_same_layers(at_once.layers, one_by_one.layers)
+    assert_same_looks(at_once.looks, one_by_one.looks)
+    assert at_once.counts == one_by_one.counts
+    assert at_once.ego_noise.known() == one_by_one.ego_noise.known()
