@@ -6,12 +6,7 @@ import pytest
 
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.candidates import find_regions
-from earshot.fusion.egonoise import (
-    HISTORY_POSES,
-    EgoNoiseTracker,
-    PoseLags,
-    explained_by_one_place,
-)
+from earshot.fusion.egonoise import HISTORY_POSES, EgoNoiseTracker, explained_by_one_place
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
@@ -139,9 +134,8 @@ def test_a_world_source_seen_at_one_lag_from_every_pose_is_not_ego_noise() -> No
 
 
 def test_explained_by_one_place_holds_for_a_world_source_only() -> None:
-    def pose(stop: int, lag: float) -> tuple[PoseLags, float]:
-        pair = pair_at(*STOPS[stop])
-        return PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, (lag,)), lag
+    def pose(stop: int, lag: float) -> tuple[PairGeometry, float]:
+        return pair_at(*STOPS[stop]), lag
 
     world = [pose(i, lag_of(pair_at(*STOPS[i]), SOURCE)) for i in range(4)]
     assert explained_by_one_place(world, 1.0, 5.0)
@@ -166,7 +160,7 @@ def test_bearings_heard_before_the_fan_was_known_explain_nothing_once_it_is() ->
 
 
 def plain_ego_lags(
-    history: deque[PoseLags], reading: Measurement, params: Parameters
+    history: deque[Measurement], reading: Measurement, params: Parameters
 ) -> tuple[float, ...]:
     """The ego test pose by pose, as it was before the history's sorted lags ruled lags out."""
     tolerance = params.ego_lag_tolerance_samples
@@ -177,11 +171,11 @@ def plain_ego_lags(
         needed = max(params.ego_poses_min, math.ceil(params.ego_share_min * len(history)))
         members = []
         for pose in history:
-            gaps = [abs(other - lag) for other in pose.lags_samples]
+            gaps = [abs(other - lag) for other in pose.peak_lags_samples]
             within = [i for i, gap in enumerate(gaps) if gap <= tolerance]
             if within:
                 nearest = min(within, key=lambda i: gaps[i])  # the first of equals
-                members.append((pose, pose.lags_samples[nearest]))
+                members.append((pose.pair, pose.peak_lags_samples[nearest]))
         if len(members) >= needed and not explained_by_one_place(
             members, tolerance, params.reliable_range_m
         ):
@@ -196,7 +190,7 @@ def test_the_ego_test_is_the_plain_pose_by_pose_one(tolerance: float) -> None:
     params = Parameters(ego_lag_tolerance_samples=tolerance)
     rng = np.random.default_rng(9)
     tracker = EgoNoiseTracker(params)
-    histories: dict[str, deque[PoseLags]] = {}
+    histories: dict[str, deque[Measurement]] = {}
     recurring = np.array([-9.6, -9.6 + tolerance, 3.0, 3.0 - tolerance, 20.0])
     found = 0
     for pose in range(4 * HISTORY_POSES):
@@ -219,7 +213,7 @@ def test_the_ego_test_is_the_plain_pose_by_pose_one(tolerance: float) -> None:
             (0.5,) * len(peaks),
         )
         history = histories.setdefault(robot, deque(maxlen=HISTORY_POSES))
-        history.append(PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, peaks))
+        history.append(reading)
         expected = plain_ego_lags(history, reading, params)
         assert tracker.would_find(reading) == expected
         assert tracker.update(reading) == expected

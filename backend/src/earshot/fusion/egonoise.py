@@ -17,11 +17,12 @@ from __future__ import annotations
 import bisect
 import math
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 import numpy.typing as npt
 
+from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters
 
@@ -31,33 +32,26 @@ HISTORY_POSES = 24
 FloatArray = npt.NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class PoseLags:
-    """Where one pose reading was taken and the lags of its peaks (robot frame)."""
-
-    center_m: tuple[float, float]
-    axis_rad: float
-    max_lag_samples: float
-    lags_samples: tuple[float, ...]
-
-
 class PoseHistory:
-    """A robot's last pose readings (up to `HISTORY_POSES`), oldest first, and their lags sorted."""
+    """A robot's last pose readings (up to `HISTORY_POSES`), oldest first, and their lags sorted.
+
+    A reading's peaks are taken before any is set aside (see `EgoNoiseTracker.update`).
+    """
 
     def __init__(self) -> None:
         """No pose yet."""
-        self.poses: deque[PoseLags] = deque(maxlen=HISTORY_POSES)
+        self.poses: deque[Measurement] = deque(maxlen=HISTORY_POSES)
         self._sorted_lags: list[float] = []
         """Every lag of the poses but NaNs (which lie near none), ascending."""
 
-    def append(self, pose: PoseLags) -> None:
-        """Record a pose, leaving the oldest out past `HISTORY_POSES`."""
+    def append(self, reading: Measurement) -> None:
+        """Record a pose reading, leaving the oldest out past `HISTORY_POSES`."""
         if len(self.poses) == HISTORY_POSES:
-            for lag in self.poses[0].lags_samples:
+            for lag in self.poses[0].peak_lags_samples:
                 if lag == lag:  # not NaN
                     self._sorted_lags.remove(lag)
-        self.poses.append(pose)
-        for lag in pose.lags_samples:
+        self.poses.append(reading)
+        for lag in reading.peak_lags_samples:
             if lag == lag:
                 bisect.insort(self._sorted_lags, lag)
 
@@ -95,7 +89,7 @@ class EgoNoiseTracker:
         history = self._history.get(reading.robot)
         if history is None:
             history = self._history[reading.robot] = PoseHistory()
-        history.append(_pose_lags(reading))
+        history.append(reading)
         found = self._ego_lags(reading, history)
         self._known = self.known_after(reading.robot, found)
         return found
@@ -107,7 +101,7 @@ class EgoNoiseTracker:
         """
         recorded = self._history.get(reading.robot)
         history = PoseHistory() if recorded is None else recorded.copy()
-        history.append(_pose_lags(reading))
+        history.append(reading)
         return self._ego_lags(reading, history)
 
     def known(self) -> dict[str, tuple[float, ...]]:
@@ -149,19 +143,19 @@ class EgoNoiseTracker:
         # holding one within it: too few, and no pose need be looked at.
         if history.lags_near(lag, 2 * tolerance) < needed:
             return False
-        members: list[tuple[PoseLags, float]] = []
+        members: list[tuple[PairGeometry, float]] = []
         for seen, pose in enumerate(poses):
             if len(members) + len(poses) - seen < needed:
                 return False  # too few poses left to hold it
             # The pose's lag nearest to this one within the tolerance (the first of equals).
             nearest: float | None = None
             nearest_gap = tolerance
-            for other in pose.lags_samples:
+            for other in pose.peak_lags_samples:
                 gap = abs(other - lag)
                 if gap <= tolerance and (nearest is None or gap < nearest_gap):
                     nearest, nearest_gap = other, gap
             if nearest is not None:
-                members.append((pose, nearest))
+                members.append((pose.pair, nearest))
         if len(members) < needed:
             return False
         return not explained_by_one_place(members, tolerance, self.params.reliable_range_m)
@@ -189,23 +183,19 @@ def without_lags(
     )
 
 
-def _pose_lags(reading: Measurement) -> PoseLags:
-    pair = reading.pair
-    return PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, reading.peak_lags_samples)
-
-
 def explained_by_one_place(
-    members: list[tuple[PoseLags, float]], tolerance_samples: float, range_m: float
+    members: list[tuple[PairGeometry, float]], tolerance_samples: float, range_m: float
 ) -> bool:
     """Whether one point within `range_m` of every pose gives each pose its lag.
 
-    The candidates are the crossings of the poses' bearings, two by two (each lag is a
-    pair of mirrored rays); a point explains a pose when the lag a source there would
-    make is within `tolerance_samples` of the pose's own.
+    The poses are their pairs, placed in the map frame. The candidates are the
+    crossings of the poses' bearings, two by two (each lag is a pair of mirrored rays);
+    a point explains a pose when the lag a source there would make is within
+    `tolerance_samples` of the pose's own.
     """
-    centers = np.array([pose.center_m for pose, _ in members], dtype=np.float64)
-    axes = np.array([pose.axis_rad for pose, _ in members], dtype=np.float64)
-    k = np.array([pose.max_lag_samples for pose, _ in members], dtype=np.float64)
+    centers = np.array([pair.center_m for pair, _ in members], dtype=np.float64)
+    axes = np.array([pair.axis_rad for pair, _ in members], dtype=np.float64)
+    k = np.array([pair.max_lag_samples for pair, _ in members], dtype=np.float64)
     lags = np.array([lag for _, lag in members], dtype=np.float64)
     opening = np.arccos(np.clip(lags / k, -1.0, 1.0))
     directions = np.concatenate([axes + opening, axes - opening])
