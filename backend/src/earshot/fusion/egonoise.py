@@ -14,13 +14,15 @@ so that a live map fused reading by reading and a replay of the same log agree.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 import numpy.typing as npt
 
+from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters
 
@@ -40,14 +42,40 @@ lost in 8 of 12 held-out draws, 4 with this factor)."""
 FloatArray = npt.NDArray[np.float64]
 
 
-@dataclass(frozen=True)
-class PoseLags:
-    """Where one pose reading was taken and the lags of its peaks (robot frame)."""
+class PoseHistory:
+    """A robot's last pose readings (up to `HISTORY_POSES`), oldest first, and their lags sorted.
 
-    center_m: tuple[float, float]
-    axis_rad: float
-    max_lag_samples: float
-    lags_samples: tuple[float, ...]
+    A reading's peaks are taken before any is set aside (see `EgoNoiseTracker.update`).
+    """
+
+    def __init__(self) -> None:
+        """No pose yet."""
+        self.poses: deque[Measurement] = deque(maxlen=HISTORY_POSES)
+        self._sorted_lags: list[float] = []
+        """Every lag of the poses but NaNs (which lie near none), ascending."""
+
+    def append(self, reading: Measurement) -> None:
+        """Record a pose reading, leaving the oldest out past `HISTORY_POSES`."""
+        if len(self.poses) == HISTORY_POSES:
+            for lag in self.poses[0].peak_lags_samples:
+                if lag == lag:  # not NaN
+                    self._sorted_lags.remove(lag)
+        self.poses.append(reading)
+        for lag in reading.peak_lags_samples:
+            if lag == lag:
+                bisect.insort(self._sorted_lags, lag)
+
+    def lags_near(self, lag: float, within: float) -> int:
+        """How many of the poses' lags lie within `within` of `lag` (all, for a NaN lag)."""
+        lags = self._sorted_lags
+        return bisect.bisect_right(lags, lag + within) - bisect.bisect_left(lags, lag - within)
+
+    def copy(self) -> PoseHistory:
+        """A history of the same poses, to record more in without changing this one."""
+        copied = PoseHistory()
+        copied.poses.extend(self.poses)
+        copied._sorted_lags = self._sorted_lags.copy()
+        return copied
 
 
 class EgoNoiseTracker:
@@ -56,7 +84,7 @@ class EgoNoiseTracker:
     def __init__(self, params: Parameters) -> None:
         """No pose seen yet; the thresholds come from the `ego_*` parameters."""
         self.params = params
-        self._history: dict[str, deque[PoseLags]] = {}
+        self._history: dict[str, PoseHistory] = {}
         self._known: dict[str, tuple[float, ...]] = {}
         """Each robot's ego lags found so far: replaced when a pose finds some, never changed."""
 
@@ -69,8 +97,10 @@ class EgoNoiseTracker:
         range explains from all those poses (within `PLACE_TOLERANCE_FACTOR` times that
         tolerance: a world source's lags carry the estimator's error).
         """
-        history = self._history.setdefault(reading.robot, deque(maxlen=HISTORY_POSES))
-        history.append(_pose_lags(reading))
+        history = self._history.get(reading.robot)
+        if history is None:
+            history = self._history[reading.robot] = PoseHistory()
+        history.append(reading)
         found = self._ego_lags(reading, history)
         self._known = self.known_after(reading.robot, found)
         return found
@@ -80,8 +110,9 @@ class EgoNoiseTracker:
 
         Costs a copy of the robot's history (at most `HISTORY_POSES` poses) beside the test.
         """
-        history = deque(self._history.get(reading.robot, ()), maxlen=HISTORY_POSES)
-        history.append(_pose_lags(reading))
+        recorded = self._history.get(reading.robot)
+        history = PoseHistory() if recorded is None else recorded.copy()
+        history.append(reading)
         return self._ego_lags(reading, history)
 
     def known(self) -> dict[str, tuple[float, ...]]:
@@ -109,28 +140,33 @@ class EgoNoiseTracker:
             known = (*(other for other in known if abs(other - lag) > tolerance), lag)
         return {**self._known, robot: known}
 
-    def _ego_lags(self, reading: Measurement, history: deque[PoseLags]) -> tuple[float, ...]:
+    def _ego_lags(self, reading: Measurement, history: PoseHistory) -> tuple[float, ...]:
         """The reading's peaks that are ego-noise, given the robot's history up to it."""
-        if len(history) < self.params.ego_poses_min:
+        if len(history.poses) < self.params.ego_poses_min:
             return ()
         return tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
 
-    def _is_ego(self, lag: float, history: deque[PoseLags]) -> bool:
+    def _is_ego(self, lag: float, history: PoseHistory) -> bool:
         tolerance = self.params.ego_lag_tolerance_samples
-        needed = max(self.params.ego_poses_min, math.ceil(self.params.ego_share_min * len(history)))
-        members: list[tuple[PoseLags, float]] = []
-        for seen, pose in enumerate(history):
-            if len(members) + len(history) - seen < needed:
+        poses = history.poses
+        needed = max(self.params.ego_poses_min, math.ceil(self.params.ego_share_min * len(poses)))
+        # The lags within twice the tolerance (room for rounding) outnumber the poses
+        # holding one within it: too few, and no pose need be looked at.
+        if history.lags_near(lag, 2 * tolerance) < needed:
+            return False
+        members: list[tuple[PairGeometry, float]] = []
+        for seen, pose in enumerate(poses):
+            if len(members) + len(poses) - seen < needed:
                 return False  # too few poses left to hold it
             # The pose's lag nearest to this one within the tolerance (the first of equals).
             nearest: float | None = None
             nearest_gap = tolerance
-            for other in pose.lags_samples:
+            for other in pose.peak_lags_samples:
                 gap = abs(other - lag)
                 if gap <= tolerance and (nearest is None or gap < nearest_gap):
                     nearest, nearest_gap = other, gap
             if nearest is not None:
-                members.append((pose, nearest))
+                members.append((pose.pair, nearest))
         if len(members) < needed:
             return False
         return not explained_by_one_place(
@@ -160,23 +196,19 @@ def without_lags(
     )
 
 
-def _pose_lags(reading: Measurement) -> PoseLags:
-    pair = reading.pair
-    return PoseLags(pair.center_m, pair.axis_rad, pair.max_lag_samples, reading.peak_lags_samples)
-
-
 def explained_by_one_place(
-    members: list[tuple[PoseLags, float]], tolerance_samples: float, range_m: float
+    members: list[tuple[PairGeometry, float]], tolerance_samples: float, range_m: float
 ) -> bool:
     """Whether one point within `range_m` of every pose gives each pose its lag.
 
-    The candidates are the crossings of the poses' bearings, two by two (each lag is a
-    pair of mirrored rays); a point explains a pose when the lag a source there would
-    make is within `tolerance_samples` of the pose's own.
+    The poses are their pairs, placed in the map frame. The candidates are the
+    crossings of the poses' bearings, two by two (each lag is a pair of mirrored rays);
+    a point explains a pose when the lag a source there would make is within
+    `tolerance_samples` of the pose's own.
     """
-    centers = np.array([pose.center_m for pose, _ in members], dtype=np.float64)
-    axes = np.array([pose.axis_rad for pose, _ in members], dtype=np.float64)
-    k = np.array([pose.max_lag_samples for pose, _ in members], dtype=np.float64)
+    centers = np.array([pair.center_m for pair, _ in members], dtype=np.float64)
+    axes = np.array([pair.axis_rad for pair, _ in members], dtype=np.float64)
+    k = np.array([pair.max_lag_samples for pair, _ in members], dtype=np.float64)
     lags = np.array([lag for _, lag in members], dtype=np.float64)
     opening = np.arccos(np.clip(lags / k, -1.0, 1.0))
     directions = np.concatenate([axes + opening, axes - opening])

@@ -30,21 +30,32 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from earshot.compiled import compiled
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import in_focus
-from earshot.fusion.footprint import LagTable
+from earshot.fusion.footprint import HIT, RANGE_BINS, LagTable, bins_within
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters, SensorModelName
 
 FloatArray = npt.NDArray[np.float32]
+FlagArray = npt.NDArray[np.uint8]
+Runs = npt.NDArray[np.intp]
+"""Runs of table entries, one a row: start and past-the-last entry."""
 
 
 @dataclass(frozen=True)
 class Change:
-    """What one reading does to each table entry: `delta`, and which entries are hits."""
+    """What one reading does to each table entry: `delta`, and the entry's `flags`.
+
+    `flags` hold `COVERED` at the covered entries and `HIT` at those that count as hits
+    (see `footprint.HIT`), `hits` whether any does. Both arrays may be shared (kept per
+    table, read-only): the pose that takes them never writes them. `delta` holds no -0,
+    so that it is exactly the total of a pose of that one reading, 0 + delta.
+    """
 
     delta: FloatArray
-    hit: npt.NDArray[np.bool_]
+    flags: FlagArray
+    hits: bool
 
 
 @dataclass(frozen=True)
@@ -84,18 +95,19 @@ def detected_sectors(measurement: Measurement, table: LagTable, params: Paramete
     }
 
 
-def sector_zone(measurement: Measurement, table: LagTable, params: Parameters) -> list[slice]:
+def sector_zone(measurement: Measurement, table: LagTable, params: Parameters) -> Runs:
     """The paper's zone: the table entries in the fixed sectors of the in-focus peaks.
 
     Each sector's entries are one run (see `LagTable.entries_of_sector`).
     """
-    return [
+    runs = [
         table.entries_of_sector(sector)
         for sector in sorted(detected_sectors(measurement, table, params))
     ]
+    return np.array([(run.start, run.stop) for run in runs], dtype=np.intp).reshape(-1, 2)
 
 
-def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) -> list[slice]:
+def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) -> Runs:
     """A zone centred on each in-focus peak's own lag, at least one sector wide.
 
     The paper's fixed sectors put a source that sits near a sector boundary outside the
@@ -105,14 +117,45 @@ def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) 
     error (`lag_uncertainty_samples`, from echoes) is the same in samples at every
     angle, so towards the pair's axis, where one lag spans many degrees, the zone
     widens, and widens more on the axis's side, as the lag-to-angle map does. Each
-    peak's zone is one run of table entries (see `LagTable.entries_within`).
+    peak's zone is one run of table entries (see `LagTable.entries_within`), all of
+    them found in one compiled call (`centred_runs`).
     """
-    geometry = table.geometry
-    return [
-        table.entries_within(lag, zone_half_width_samples(geometry, lag, params))
-        for lag in measurement.peak_lags_samples
-        if in_focus(geometry.angle_from_broadside_rad(lag), params.focus_half_angle_rad)
-    ]
+    return centred_runs(
+        np.array(measurement.peak_lags_samples, dtype=np.float64),
+        table.fine_lag_samples,
+        table.geometry.max_lag_samples,
+        params.focus_half_angle_rad,
+        params.lag_uncertainty_samples,
+        params.sector_width_rad,
+    )
+
+
+@compiled
+def centred_runs(
+    lags_samples: npt.NDArray[np.float64],
+    fine_lag_samples: npt.NDArray[np.float64],
+    max_lag_samples: float,
+    focus_half_angle_rad: float,
+    lag_uncertainty_samples: float,
+    sector_width_rad: float,
+) -> Runs:
+    """The runs of entries of the in-focus lags' centred zones (`centred_zone`).
+
+    The formulas of `PairGeometry.angle_from_broadside_rad`, `in_focus`,
+    `zone_half_width_samples` and `LagTable.entries_within`, compiled.
+    """
+    runs = np.empty((lags_samples.size, 2), dtype=np.intp)
+    found = 0
+    for lag in lags_samples:
+        theta = math.asin(max(-1.0, min(1.0, lag / max_lag_samples)))
+        if abs(theta) <= focus_half_angle_rad:
+            half_sector = max_lag_samples * math.cos(theta) * sector_width_rad / 2
+            half_width = max(lag_uncertainty_samples, half_sector)
+            first, past_last = bins_within(fine_lag_samples, lag, half_width)
+            runs[found, 0] = first * (RANGE_BINS + 1)
+            runs[found, 1] = past_last * (RANGE_BINS + 1)
+            found += 1
+    return runs[:found]
 
 
 def zone_half_width_samples(
@@ -152,7 +195,7 @@ def zone_residuals(
     return holding
 
 
-ZoneRule = Callable[[Measurement, LagTable, Parameters], list[slice]]
+ZoneRule = Callable[[Measurement, LagTable, Parameters], Runs]
 """The runs of table entries a detection's sources are in."""
 
 
@@ -161,46 +204,69 @@ def _zone_change(
     table: LagTable,
     params: Parameters,
     zone: ZoneRule,
-    hit_delta: FloatArray | float,
-    miss_delta: float,
+    deltas: ZoneDeltas,
 ) -> Change | None:
     """The hard zone decision shared by the paper and log-odds models.
 
-    Every covered entry loses `miss_delta`; the covered entries of the zone gain
-    `hit_delta` instead.
+    Every covered entry loses (the `deltas`' misses); the covered entries of the zone
+    gain (their hits) instead.
     """
-    covered = table.covered
-    misses = _kept_per_table(
-        table,
-        ("miss", miss_delta),
-        lambda: np.where(covered, np.float32(miss_delta), np.float32(0.0)),
-    )
+    hit_delta, misses = deltas
     if silent(measurement, params):
-        return Change(misses, np.zeros(covered.shape, dtype=bool))
+        return Change(misses, table.covered_flags, False)
     if not measurement.detected:
         return None
+    runs = zone(measurement, table, params)
+    if not runs.size:
+        return Change(misses, table.covered_flags, False)
+    delta, flags, hits = zone_entries(misses, table.covered_flags, hit_delta, runs)
+    return Change(delta, flags, hits)
+
+
+@compiled
+def zone_entries(
+    misses: FloatArray,
+    covered_flags: FlagArray,
+    hit_delta: FloatArray,
+    runs: Runs,
+) -> tuple[FloatArray, FlagArray, bool]:
+    """A detection's change and flags per entry, and whether any entry is a hit.
+
+    The covered entries of the zone's `runs` (rows of start, stop) gain `hit_delta`
+    and are hits; every other entry changes by `misses` (the covered ones lose).
+    """
     delta = misses.copy()
-    hit = np.zeros(covered.shape, dtype=bool)
-    for run in zone(measurement, table, params):
-        hit[run] = covered[run]
-        gain = hit_delta[run] if isinstance(hit_delta, np.ndarray) else hit_delta
-        np.copyto(delta[run], gain, where=hit[run])
-    return Change(delta, hit)
+    flags = covered_flags.copy()
+    hits = False
+    for run in range(runs.shape[0]):
+        for entry in range(runs[run, 0], runs[run, 1]):
+            if covered_flags[entry]:
+                delta[entry] = hit_delta[entry]
+                flags[entry] = covered_flags[entry] | HIT
+                hits = True
+    return delta, flags, hits
 
 
-_PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, FloatArray]] = {}
-"""Changes kept per table (by identity) and the parameters they were made with."""
+ZoneDeltas = tuple[FloatArray, FloatArray]
+"""A hard zone model's change per table entry at a hit, and at a miss (0 where not covered)."""
+
+_PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, ZoneDeltas]] = {}
+"""Zone deltas kept per table (by identity) and the parameters they were made with."""
 
 
-def _kept_per_table(
-    table: LagTable, key: tuple[object, ...], make: Callable[[], FloatArray]
-) -> FloatArray:
-    """`make()` for this table and `key`, made once and kept read-only."""
+def _zone_deltas(
+    table: LagTable, key: tuple[object, ...], hit_delta: Callable[[], FloatArray], miss: float
+) -> ZoneDeltas:
+    """The deltas of a hits table `hit_delta()` and a miss, for this table and `key`.
+
+    Made once and kept read-only.
+    """
     cached = _PER_TABLE.get((id(table), key))
     if cached is not None and cached[0] is table:
         return cached[1]
-    made = make()
-    made.setflags(write=False)
+    made = hit_delta(), np.where(table.covered, np.float32(miss), np.float32(0.0))
+    for deltas in made:
+        deltas.setflags(write=False)
     if len(_PER_TABLE) >= 128:
         _PER_TABLE.clear()
     _PER_TABLE[(id(table), key)] = (table, made)
@@ -208,7 +274,14 @@ def _kept_per_table(
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
-    return _zone_change(measurement, table, params, sector_zone, params.delta, -params.delta)
+    delta = params.delta
+    deltas = _zone_deltas(
+        table,
+        ("paper", delta),
+        lambda: np.full(table.covered.shape, delta, dtype=np.float32),
+        -delta,
+    )
+    return _zone_change(measurement, table, params, sector_zone, deltas)
 
 
 def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
@@ -218,22 +291,18 @@ def _range_weight(table: LagTable, params: Parameters) -> FloatArray:
     return weight
 
 
-def _log_odds_hit_delta(table: LagTable, params: Parameters) -> FloatArray:
-    """The hit change per entry: the hit log-odds, weakened with range; kept per table."""
-    ref, probability = params.range_weight_ref_m, params.hit_probability
-    return _kept_per_table(
-        table,
-        ("hit", ref, probability),
-        lambda: (logit(probability) * _range_weight(table, params)).astype(np.float32),
-    )
-
-
 def _log_odds_change(
     measurement: Measurement, table: LagTable, params: Parameters
 ) -> Change | None:
-    hit_delta = _log_odds_hit_delta(table, params)
-    miss_delta = logit(params.miss_probability)
-    return _zone_change(measurement, table, params, centred_zone, hit_delta, miss_delta)
+    # The hit's log-odds weakened with range, the miss's as they are.
+    hit, miss = params.hit_probability, params.miss_probability
+    deltas = _zone_deltas(
+        table,
+        ("log-odds", params.range_weight_ref_m, hit, miss),
+        lambda: (logit(hit) * _range_weight(table, params)).astype(np.float32),
+        logit(miss),
+    )
+    return _zone_change(measurement, table, params, centred_zone, deltas)
 
 
 def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
@@ -241,7 +310,7 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     miss = logit(params.miss_probability)
     if silent(measurement, params):
         delta = np.where(covered, miss, 0.0).astype(np.float32)
-        return Change(delta, np.zeros(covered.shape, dtype=bool))
+        return Change(delta, table.covered_flags, False)
     max_lag = table.geometry.max_integer_lag
     evidence = np.interp(table.lag_samples, np.arange(-max_lag, max_lag + 1), measurement.evidence)
     significance = evidence / max(measurement.noise_deviation, 1e-12)
@@ -250,7 +319,9 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     )
     belief = np.where(belief > 0, belief * _range_weight(table, params), belief)
     delta = np.where(covered, belief, 0.0).astype(np.float32)
-    return Change(delta, covered & (delta > 0))
+    delta += np.float32(0.0)  # a belief of -0 (or rounding to it) becomes 0: see `Change`
+    hit = covered & (delta > 0)
+    return Change(delta, table.covered_flags | hit, bool(hit.any()))
 
 
 def _paper_bounds(params: Parameters) -> tuple[float, float]:
