@@ -416,16 +416,34 @@ def test_warm_up_loads_every_kernel_signature_fusion_calls() -> None:
         "kernel.apply_pose, kernel.compose_reading, measurement.pose_peaks,"
         " sensor_models.zone_entries, sensor_models.centred_runs"
     )
+    # After the warm-up, a mission of every kind of pose (heard, quiet, heard out of the
+    # focus area, one reading and several) compiles nothing more, in any model.
     script = (
-        "from earshot.fusion import footprint, fuse, kernel, measurement, sensor_models\n"
+        "import numpy as np\n"
+        "from earshot.dsp.geometry import PairGeometry\n"
+        "from earshot.fusion import fuse, kernel, measurement, sensor_models\n"
+        "from earshot.fusion.grid import GridGeometry\n"
+        "from earshot.fusion.measurement import Measurement\n"
+        "from earshot.params import Parameters\n"
         f"kernels = [{kernels}]\n"
         "assert not any(k.signatures for k in kernels)\n"
         "fuse.warm_up()\n"
         "print(*(len(k.signatures) for k in kernels))\n"
+        "lobe = np.maximum(0.0, 10.0 - 4.0 * np.abs(np.arange(-28, 29))).astype(np.float32)\n"
+        "quiet = np.zeros_like(lobe)\n"
+        "poses = [PairGeometry(0.2, 0.3 * i, (0.1 * i, 0.0), 48000.0, 343.0) for i in range(4)]\n"
+        "readings = [(0, -20.0, lobe, (0.0,)), (0, -160.0, quiet, ()), (1, -160.0, quiet, ()),\n"
+        "    (2, -20.0, lobe, (-27.5,)), (3, -20.0, lobe, (0.0,)), (3, -160.0, quiet, ())]\n"
+        "mission = [Measurement('r', float(t), poses[pose], energy, evidence, 1.0, peaks,\n"
+        "    (10.0,) * len(peaks)) for t, (pose, energy, evidence, peaks) in enumerate(readings)]\n"
+        "grid = GridGeometry(-1.0, -1.0, 0.05, 40, 40)\n"
+        "for name in ('paper', 'log-odds', 'soft'):\n"
+        "    params = Parameters(sensor_model=name, reliable_range_m=0.5)\n"
+        "    fuse.fuse(mission, grid, params)\n"
+        "print(*(len(k.signatures) for k in kernels))\n"
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    # apply_pose once; compose_reading for a quiet reading's shared, read-only miss table
-    # and for a heard reading's own change; the pose reading, a zone's change and the
-    # centred zones' runs once.
-    assert done.stdout.split() == ["1", "2", "1", "1", "1"]
+    # One signature each: the pose's arrays are its own (writable), the tables it reads
+    # from shared (read-only), whatever the pose holds.
+    assert done.stdout.split() == ["1", "1", "1", "1", "1"] * 2

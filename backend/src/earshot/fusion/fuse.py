@@ -50,11 +50,10 @@ class _PoseGroup:
     table: LagTable
     readings: int = 0
     total: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_VALUES)
-    """The first reading's delta itself (never written), then from the second reading on
-    the pose's own copy, which further readings compose into."""
+    """The first reading's delta, which further readings compose into."""
     flags: npt.NDArray[np.uint8] = field(default_factory=lambda: _NO_FLAGS)
     """Per entry, `COVERED` and, once a reading hits it, `HIT` (see `footprint.HIT`):
-    the first reading's flags, replaced (never written) by each further reading."""
+    the first reading's flags, replaced (never written) at each further reading."""
     low: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_VALUES)
     """Made at the second reading: one reading's bounds are the model's own."""
     high: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_VALUES)
@@ -169,9 +168,7 @@ class Fusion:
             group.total, group.flags = change.delta, change.flags
         else:
             if group.readings == 1:
-                # A second reading: the total becomes the pose's own, and the bounds, till
-                # now the model's own, per entry.
-                group.total = group.total.copy()
+                # A second reading: the bounds, till now the model's own, become per entry.
                 group.low, group.high = np.empty_like(group.total), np.empty_like(group.total)
             compose_reading(
                 group.total, group.low, group.high, change.delta, self._bounds, group.readings == 1

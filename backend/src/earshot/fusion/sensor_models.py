@@ -48,9 +48,10 @@ class Change:
     """What one reading does to each table entry: `delta`, and the entry's `flags`.
 
     `flags` hold `COVERED` at the covered entries and `HIT` at those that count as hits
-    (see `footprint.HIT`), `hits` whether any does. Both arrays may be shared (kept per
-    table, read-only): the pose that takes them never writes them. `delta` holds no -0,
-    so that it is exactly the total of a pose of that one reading, 0 + delta.
+    (see `footprint.HIT`), `hits` whether any does. Both arrays are the reading's own:
+    a pose takes them as its total and flags, and composes further readings into them.
+    `delta` holds no -0, so that it is exactly the total of a pose of that one reading,
+    0 + delta.
     """
 
     delta: FloatArray
@@ -198,6 +199,13 @@ def zone_residuals(
 ZoneRule = Callable[[Measurement, LagTable, Parameters], Runs]
 """The runs of table entries a detection's sources are in."""
 
+ZoneDeltas = tuple[FloatArray, FloatArray]
+"""A hard zone model's change per table entry at a hit, and at a miss (0 where not covered)."""
+
+
+_NO_RUNS = np.zeros((0, 2), dtype=np.intp)
+"""A quiet reading's zone."""
+
 
 def _zone_change(
     measurement: Measurement,
@@ -213,12 +221,11 @@ def _zone_change(
     """
     hit_delta, misses = deltas
     if silent(measurement, params):
-        return Change(misses, table.covered_flags, False)
-    if not measurement.detected:
+        runs = _NO_RUNS
+    elif not measurement.detected:
         return None
-    runs = zone(measurement, table, params)
-    if not runs.size:
-        return Change(misses, table.covered_flags, False)
+    else:
+        runs = zone(measurement, table, params)
     delta, flags, hits = zone_entries(misses, table.covered_flags, hit_delta, runs)
     return Change(delta, flags, hits)
 
@@ -247,9 +254,6 @@ def zone_entries(
     return delta, flags, hits
 
 
-ZoneDeltas = tuple[FloatArray, FloatArray]
-"""A hard zone model's change per table entry at a hit, and at a miss (0 where not covered)."""
-
 _PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, ZoneDeltas]] = {}
 """Zone deltas kept per table (by identity) and the parameters they were made with."""
 
@@ -257,9 +261,9 @@ _PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, ZoneDeltas]] = 
 def _zone_deltas(
     table: LagTable, key: tuple[object, ...], hit_delta: Callable[[], FloatArray], miss: float
 ) -> ZoneDeltas:
-    """The deltas of a hits table `hit_delta()` and a miss, for this table and `key`.
+    """A zone model's deltas on this table: `hit_delta()`, and `miss` at the covered entries.
 
-    Made once and kept read-only.
+    Made once per table and `key` (what they are made of), and kept read-only.
     """
     cached = _PER_TABLE.get((id(table), key))
     if cached is not None and cached[0] is table:
@@ -310,7 +314,7 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     miss = logit(params.miss_probability)
     if silent(measurement, params):
         delta = np.where(covered, miss, 0.0).astype(np.float32)
-        return Change(delta, table.covered_flags, False)
+        return Change(delta, table.covered_flags.copy(), False)
     max_lag = table.geometry.max_integer_lag
     evidence = np.interp(table.lag_samples, np.arange(-max_lag, max_lag + 1), measurement.evidence)
     significance = evidence / max(measurement.noise_deviation, 1e-12)
