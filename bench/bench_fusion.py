@@ -9,7 +9,9 @@ window, so cache-warm: a floor, not a reachable rate). Both for windows whose ev
 holds the peaks they claim and for the old synthetic windows that claim peaks their
 evidence does not hold (see `mission`). Then what bounds the rate: per pose of the
 moving robot, the time in the compiled per-cell kernel (its calls replayed alone) and
-the time in Python around it.
+the time in Python around it. And what corroborating a candidate against every pose
+of the re-fused mission costs (`fusion.corroboration`, once per candidate at every
+candidate refresh).
 """
 
 from __future__ import annotations
@@ -131,6 +133,28 @@ def kernel_seconds(measurements: list[Measurement], params: Parameters) -> tuple
     return time.process_time() - start, len(calls)
 
 
+def corroboration_seconds(
+    measurements: list[Measurement], params: Parameters, questions: int = 200
+) -> tuple[float, float, int]:
+    """CPU seconds to corroborate places against a fused mission's pose readings.
+
+    Returns the first question's seconds (which turns every pose reading into the
+    index's arrays), then the seconds per question at random places, and the number of
+    pose readings asked against: what a candidate refresh costs per candidate.
+    """
+    fusion = Fusion(GRID, params)
+    fusion.add_all(measurements)
+    rng = np.random.default_rng(7)
+    places = rng.uniform(6.0, 34.0, (questions, 2))
+    start = time.process_time()
+    fusion.corroboration(20.0, 20.0)
+    first_s = time.process_time() - start
+    start = time.process_time()
+    for x_m, y_m in places:
+        fusion.corroboration(float(x_m), float(y_m))
+    return first_s, (time.process_time() - start) / questions, len(fusion.pose_evidence)
+
+
 def memory_floor_s(poses: int) -> float:
     """Seconds that bare numpy copies need for the bytes one pose's update touches, × poses.
 
@@ -177,7 +201,7 @@ def main() -> None:
     ):
         table.add_column(column, justify="right")
     floor_s = memory_floor_s(rate_count // 4)
-    bounds = []
+    bounds, corroborations = [], []
     for held in (True, False):
         stop_and_listen = mission(refuse_count, 8, held=held)
         moving = mission(rate_count // 4, 1, seed=2, held=held)
@@ -197,6 +221,13 @@ def main() -> None:
                 f"{len(moving) / floor_s:,.0f}",
                 f"{floor_s / moving_s:.2f}",
             )
+            if held and model != "paper":  # the paper's model corroborates nothing
+                first_s, question_s, readings = corroboration_seconds(stop_and_listen, params)
+                corroborations.append(
+                    f"{model}: {readings:,} pose readings, the first question (arrays made)"
+                    f" {first_s * 1e3:.0f} ms, then {question_s * 1e6:.0f} µs a question"
+                    f" ({question_s / readings * 1e9:.0f} ns a pose)"
+                )
             if held:
                 kernel_s, poses = kernel_seconds(moving, params)
                 bounds.append(
@@ -211,6 +242,11 @@ def main() -> None:
     console.print(
         "aims: 20,000 measurements/s on one core; a 100,000-measurement re-fuse under 2 s"
     )
+    if corroborations:
+        console.print(
+            f"corroborating a candidate against the {refuse_count:,}-measurement mission: "
+            + "; ".join(corroborations)
+        )
     console.print(
         "peaks held: windows whose evidence holds the peaks they claim (every pose changes"
         " the map); peaks claimed (old): noise evidence claiming random peaks"

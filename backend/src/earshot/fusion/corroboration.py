@@ -161,21 +161,20 @@ def _heard(
     params: Parameters,
 ) -> tuple[int, int]:
     """How many of the rows heard the place (x, y), and how many cover it."""
-    cx, cy, axis, k = place.T
-    dx, dy = x_m - cx, y_m - cy
-    lag = k * np.cos(np.arctan2(dy, dx) - axis)
-    covering = (np.hypot(dx, dy) <= params.reliable_range_m) & (
-        np.abs(lag) <= k * math.sin(params.focus_half_angle_rad)
-    )
+    # Most poses of a long mission lie beyond D of any one place: the rest is theirs only.
+    near = np.flatnonzero(np.hypot(x_m - place[:, 0], y_m - place[:, 1]) <= params.reliable_range_m)
+    cx, cy, axis, k = place[near].T
+    lag = k * np.cos(np.arctan2(y_m - cy, x_m - cx) - axis)
+    covering = np.abs(lag) <= k * math.sin(params.focus_half_angle_rad)
     # The evidence at the place's lag, interpolated between the integer lags around it.
     max_integer_lag = np.round(k)
     position = np.clip(lag + max_integer_lag, 0.0, 2.0 * max_integer_lag)
     below = np.minimum(np.floor(position), np.maximum(2.0 * max_integer_lag - 1.0, 0.0))
     fraction = position - below
-    rows, low = np.arange(lag.size), below.astype(np.intp)
+    low = below.astype(np.intp)
     high = np.minimum(low + 1, evidence.shape[1] - 1)
-    significance = (1.0 - fraction) * evidence[rows, low] + fraction * evidence[rows, high]
+    significance = (1.0 - fraction) * evidence[near, low] + fraction * evidence[near, high]
     with np.errstate(invalid="ignore"):
-        in_zone = (np.abs(lag[:, np.newaxis] - peaks[..., 0]) <= peaks[..., 1]).any(axis=1)
+        in_zone = (np.abs(lag[:, np.newaxis] - peaks[near, :, 0]) <= peaks[near, :, 1]).any(axis=1)
     heard = covering & ((significance >= HEARD_SIGNIFICANCE) | in_zone)
     return int(heard.sum()), int(covering.sum())
