@@ -100,12 +100,17 @@ def mission(
     return measurements
 
 
-def fuse_seconds(measurements: list[Measurement], params: Parameters) -> float:
-    """CPU seconds to fuse the measurements into a fresh grid."""
+def timed_fusion(measurements: list[Measurement], params: Parameters) -> tuple[Fusion, float]:
+    """The measurements fused into a fresh grid, and the CPU seconds it took."""
     fusion = Fusion(GRID, params)
     start = time.process_time()
     fusion.add_all(measurements)
-    return time.process_time() - start
+    return fusion, time.process_time() - start
+
+
+def fuse_seconds(measurements: list[Measurement], params: Parameters) -> float:
+    """CPU seconds to fuse the measurements into a fresh grid."""
+    return timed_fusion(measurements, params)[1]
 
 
 def kernel_seconds(measurements: list[Measurement], params: Parameters) -> tuple[float, int]:
@@ -133,17 +138,13 @@ def kernel_seconds(measurements: list[Measurement], params: Parameters) -> tuple
     return time.process_time() - start, len(calls)
 
 
-def corroboration_seconds(
-    measurements: list[Measurement], params: Parameters, questions: int = 200
-) -> tuple[float, float, int]:
+def corroboration_seconds(fusion: Fusion, questions: int = 200) -> tuple[float, float, int]:
     """CPU seconds to corroborate places against a fused mission's pose readings.
 
     Returns the first question's seconds (which turns every pose reading into the
     index's arrays), then the seconds per question at random places, and the number of
     pose readings asked against: what a candidate refresh costs per candidate.
     """
-    fusion = Fusion(GRID, params)
-    fusion.add_all(measurements)
     rng = np.random.default_rng(7)
     places = rng.uniform(6.0, 34.0, (questions, 2))
     start = time.process_time()
@@ -211,7 +212,7 @@ def main() -> None:
             fuse_seconds(stop_and_listen[:800], params)
             stop_rate = rate_count / fuse_seconds(stop_and_listen[:rate_count], params)
             moving_s = fuse_seconds(moving, params)
-            refuse_s = fuse_seconds(stop_and_listen, params)
+            refused, refuse_s = timed_fusion(stop_and_listen, params)
             table.add_row(
                 model,
                 "peaks held" if held else "peaks claimed (old)",
@@ -222,7 +223,7 @@ def main() -> None:
                 f"{floor_s / moving_s:.2f}",
             )
             if held and model != "paper":  # the paper's model corroborates nothing
-                first_s, question_s, readings = corroboration_seconds(stop_and_listen, params)
+                first_s, question_s, readings = corroboration_seconds(refused)
                 corroborations.append(
                     f"{model}: {readings:,} pose readings, the first question (arrays made)"
                     f" {first_s * 1e3:.0f} ms, then {question_s * 1e6:.0f} µs a question"

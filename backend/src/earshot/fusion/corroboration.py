@@ -103,8 +103,8 @@ class PoseEvidence:
             return
         place, evidence, peaks = _rows(self._taken[self._rows : count], self.params)
         self._place = np.concatenate([self._place, place])
-        self._evidence = _stack_padded([self._evidence, evidence])
-        self._peaks = _stack_padded([self._peaks, peaks])
+        self._evidence = _stack_padded([self._evidence, evidence], fill=0.0)
+        self._peaks = _stack_padded([self._peaks, peaks], fill=np.nan)
         self._rows = count
 
 
@@ -136,10 +136,9 @@ def _rows(
     return place, evidence, peaks
 
 
-def _stack_padded(parts: list[FloatArray]) -> FloatArray:
-    """Rows of every part, one after the other, padded along axis 1 (zeros, or NaN for 3-D)."""
+def _stack_padded(parts: list[FloatArray], fill: float) -> FloatArray:
+    """Rows of every part, one after the other, padded with `fill` along axis 1."""
     width = max(part.shape[1] for part in parts)
-    fill = np.nan if parts[0].ndim == 3 else 0.0
     padded = [
         np.pad(
             part,

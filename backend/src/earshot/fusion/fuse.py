@@ -200,7 +200,7 @@ class Fusion:
 
     def corroboration(self, x_m: float, y_m: float) -> Corroboration:
         """Of the poses fused so far that cover the place, how many heard a source there."""
-        return self._looks_now((), self.ego_noise.known()).corroboration(x_m, y_m)
+        return self.pose_evidence.corroboration(x_m, y_m, len(self.pose_evidence))
 
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
