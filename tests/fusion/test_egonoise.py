@@ -135,8 +135,38 @@ def test_a_world_source_seen_at_one_lag_from_every_pose_is_not_ego_noise(
         reading = Measurement(
             "r1", float(i), pair, -30.0, np.zeros(57, np.float32), 1.0, (lag,), (0.5,)
         )
-        found.append(tracker.update(reading))
+        found.append(tracker.update(reading).lags)
     assert found == [()] * 6
+
+
+def test_world_sources_meeting_at_one_lag_early_on_are_no_ego_noise_for_long() -> None:
+    # The first three poses each hear a different world source at the robot-frame lag
+    # 8 (no one place explains them): taken for the robot's noise at the third. The
+    # next poses hear the sources elsewhere; a fan would still be there, so the lag
+    # goes as soon as too few of the recent poses hold it, and the bearings it took
+    # from the looks are theirs again.
+    params = Parameters()
+    tracker = EgoNoiseTracker(params)
+    poses = [(0.0, 0.0, 0.0), (4.0, 0.5, 1.2), (1.0, 5.0, -2.0), (3.0, 3.0, 0.4), (5.0, 5.0, 2.5)]
+    known = []
+    for i, (x, y, yaw) in enumerate(poses):
+        lags = (8.0,) if i < 3 else (-20.0 + 5.0 * i,)
+        reading = Measurement(
+            "r1", float(i), pair_at(x, y, yaw), -30.0, np.zeros(57, np.float32), 1.0, lags, (0.5,)
+        )
+        would = tracker.would_find(reading)
+        assert tracker.update(reading) == would
+        known.append(tracker.known_lags("r1"))
+    assert known == [(), (), (8.0,), (), ()]
+    # A fan heard at four poses of five (one masked) is the robot's noise at the end.
+    tracker = EgoNoiseTracker(params)
+    for i, (x, y, yaw) in enumerate(poses):
+        lags = (-9.6,) if i != 3 else (2.0,)
+        reading = Measurement(
+            "r1", float(i), pair_at(x, y, yaw), -30.0, np.zeros(57, np.float32), 1.0, lags, (0.5,)
+        )
+        tracker.update(reading)
+    assert tracker.known_lags("r1") == (-9.6,)
 
 
 def test_explained_by_one_place_holds_for_a_world_source_only() -> None:
@@ -189,16 +219,38 @@ def plain_ego_lags(
     return tuple(found)
 
 
+def plain_known(
+    known: tuple[float, ...],
+    found: tuple[float, ...],
+    history: deque[Measurement],
+    params: Parameters,
+) -> tuple[float, ...]:
+    """A robot's ego lags after a pose: found ones replace those near them; the rest stay
+    while as many of the recent poses hold them as finding them took."""
+    tolerance = params.ego_lag_tolerance_samples
+    needed = max(params.ego_poses_min, math.ceil(params.ego_share_min * len(history)))
+    kept = tuple(
+        lag
+        for lag in known
+        if all(abs(lag - other) > tolerance for other in found)
+        and sum(any(abs(o - lag) <= tolerance for o in pose.peak_lags_samples) for pose in history)
+        >= needed
+    )
+    return (*kept, *found)
+
+
 @pytest.mark.parametrize("tolerance", [1.0, 0.25])
 def test_the_ego_test_is_the_plain_pose_by_pose_one(tolerance: float) -> None:
     # Two robots wandering, their lags drawn near a few recurring ones (a fan's, and
     # lags a tolerance apart, at the edge of it), some poses heard past HISTORY_POSES.
-    params = Parameters(ego_lag_tolerance_samples=tolerance)
+    # A share low enough that chance recurrences pass it, and fade out of it.
+    params = Parameters(ego_lag_tolerance_samples=tolerance, ego_share_min=0.4)
     rng = np.random.default_rng(9)
     tracker = EgoNoiseTracker(params)
     histories: dict[str, deque[Measurement]] = {}
     recurring = np.array([-9.6, -9.6 + tolerance, 3.0, 3.0 - tolerance, 20.0])
-    found = 0
+    known: dict[str, tuple[float, ...]] = {}
+    found = dropped = 0
     for pose in range(4 * HISTORY_POSES):
         robot = f"r{pose % 2}"
         x, y = rng.uniform(0.0, 6.0, 2)
@@ -221,7 +273,18 @@ def test_the_ego_test_is_the_plain_pose_by_pose_one(tolerance: float) -> None:
         history = histories.setdefault(robot, deque(maxlen=HISTORY_POSES))
         history.append(reading)
         expected = plain_ego_lags(history, reading, params)
-        assert tracker.would_find(reading) == expected
-        assert tracker.update(reading) == expected
+        expected_known = plain_known(known.get(robot, ()), expected, history, params)
+        would = tracker.would_find(reading)
+        before = tracker.known()
+        finding = tracker.update(reading)
+        assert would == finding
+        assert finding.lags == expected
+        assert finding.known.get(robot, ()) == expected_known
+        assert tracker.known() is finding.known
+        # The mapping asked before is left as it was.
+        assert before.get(robot, ()) == known.get(robot, ())
+        known[robot] = expected_known
         found += len(expected)
+        dropped += len([lag for lag in before.get(robot, ()) if lag not in expected_known])
     assert found > 10
+    assert dropped > 0

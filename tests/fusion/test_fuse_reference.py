@@ -53,7 +53,7 @@ class ReferenceFusion(Fusion):
             super_group = self._group
             pending, super_group.pending = super_group.pending, []
             reading = pose_reading(pending, self.params)
-            ego_lags = self.ego_noise.update(reading)
+            ego_lags = self.ego_noise.update(reading).lags
             if ego_lags:
                 reading = pose_reading(pending, self.params, ego_lags)
             self._compose(reading)

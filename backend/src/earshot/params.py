@@ -164,7 +164,7 @@ class Parameters(BaseModel):
         json_schema_extra=_unit("poses"),
     )
     ego_share_min: float = Field(
-        0.5,
+        0.8,
         title="Ego-noise share",
         ge=0.0,
         le=1.0,

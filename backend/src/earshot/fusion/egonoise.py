@@ -17,7 +17,7 @@ from __future__ import annotations
 import bisect
 import math
 from collections import deque
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -78,6 +78,18 @@ class PoseHistory:
         return copied
 
 
+@dataclass(frozen=True)
+class EgoFinding:
+    """What a pose reading tells of its robot's ego-noise.
+
+    `lags` are the reading's own peaks that are ego-noise; `known` is every robot's
+    ego lags once the reading is taken into account (see `EgoNoiseTracker.known`).
+    """
+
+    lags: tuple[float, ...]
+    known: dict[str, tuple[float, ...]]
+
+
 class EgoNoiseTracker:
     """Finds each robot's ego-noise lags from its pose readings, one pose at a time."""
 
@@ -86,59 +98,81 @@ class EgoNoiseTracker:
         self.params = params
         self._history: dict[str, PoseHistory] = {}
         self._known: dict[str, tuple[float, ...]] = {}
-        """Each robot's ego lags found so far: replaced when a pose finds some, never changed."""
+        """Each robot's ego lags so far: replaced at each pose that changes them, never changed."""
 
-    def update(self, reading: Measurement) -> tuple[float, ...]:
-        """Record a pose reading (its peaks before any are set aside); return its ego lags.
+    def update(self, reading: Measurement) -> EgoFinding:
+        """Record a pose reading (its peaks before any are set aside); return what it finds.
 
-        The ego lags are those of the reading's peaks that at least `ego_poses_min` of
+        The reading's ego lags are those of its peaks that at least `ego_poses_min` of
         the robot's poses so far (and at least `ego_share_min` of them) also hold,
         within `ego_lag_tolerance_samples`, and that no one place within the reliable
         range explains from all those poses (within `PLACE_TOLERANCE_FACTOR` times that
-        tolerance: a world source's lags carry the estimator's error).
+        tolerance: a world source's lags carry the estimator's error). A lag found
+        replaces the robot's known ones within the tolerance of it; a known lag that
+        the robot's recent poses no longer hold as often is dropped: several world
+        sources, or a tone's aliases, can meet at one lag in a mission's first few
+        poses, but a noise fixed to the robot is heard again at nearly every pose.
         """
         history = self._history.get(reading.robot)
         if history is None:
             history = self._history[reading.robot] = PoseHistory()
         history.append(reading)
-        found = self._ego_lags(reading, history)
-        self._known = self.known_after(reading.robot, found)
-        return found
+        finding = self._finding(reading, history)
+        self._known = finding.known
+        return finding
 
-    def would_find(self, reading: Measurement) -> tuple[float, ...]:
-        """The ego lags `update` would return for a pose reading, recording nothing.
+    def would_find(self, reading: Measurement) -> EgoFinding:
+        """What `update` would return for a pose reading, recording nothing.
 
         Costs a copy of the robot's history (at most `HISTORY_POSES` poses) beside the test.
         """
         recorded = self._history.get(reading.robot)
         history = PoseHistory() if recorded is None else recorded.copy()
         history.append(reading)
-        return self._ego_lags(reading, history)
+        return self._finding(reading, history)
 
     def known(self) -> dict[str, tuple[float, ...]]:
-        """Every robot's ego lags found so far (the latest estimate of each), by robot.
+        """Every robot's ego lags so far (the latest estimate of each), by robot.
 
-        The tracker replaces this mapping when a pose finds ego lags, and never changes
+        The tracker replaces this mapping when a pose changes them, and never changes
         it: it stays what it was when asked.
         """
         return self._known
 
     def known_lags(self, robot: str) -> tuple[float, ...]:
-        """The robot's ego lags found so far (the latest estimate of each)."""
+        """The robot's ego lags so far (the latest estimate of each)."""
         return self._known.get(robot, ())
 
-    def known_after(self, robot: str, found: tuple[float, ...]) -> dict[str, tuple[float, ...]]:
-        """What `known` would be had a pose of `robot` just found `found`; nothing changes.
-
-        A lag found replaces the known ones within `ego_lag_tolerance_samples` of it.
-        """
-        if not found:
-            return self._known
+    def _finding(self, reading: Measurement, history: PoseHistory) -> EgoFinding:
+        """The reading's ego lags and the robots' known ones after it, given its history."""
+        found = self._ego_lags(reading, history)
         tolerance = self.params.ego_lag_tolerance_samples
-        known = self.known_lags(robot)
-        for lag in found:
-            known = (*(other for other in known if abs(other - lag) > tolerance), lag)
-        return {**self._known, robot: known}
+        before = self.known_lags(reading.robot)
+        kept = tuple(
+            lag
+            for lag in before
+            if all(abs(lag - other) > tolerance for other in found) and self._recurs(lag, history)
+        )
+        if not found and kept == before:
+            return EgoFinding(found, self._known)
+        return EgoFinding(found, {**self._known, reading.robot: (*kept, *found)})
+
+    def _needed(self, history: PoseHistory) -> int:
+        """How many of the history's poses must hold a lag for it to be the robot's noise."""
+        share = math.ceil(self.params.ego_share_min * len(history.poses))
+        return max(self.params.ego_poses_min, share)
+
+    def _recurs(self, lag: float, history: PoseHistory) -> bool:
+        """Whether enough of the history's poses hold a peak within the tolerance of `lag`."""
+        tolerance = self.params.ego_lag_tolerance_samples
+        needed = self._needed(history)
+        if history.lags_near(lag, tolerance) < needed:
+            return False
+        holding = sum(
+            any(abs(other - lag) <= tolerance for other in pose.peak_lags_samples)
+            for pose in history.poses
+        )
+        return holding >= needed
 
     def _ego_lags(self, reading: Measurement, history: PoseHistory) -> tuple[float, ...]:
         """The reading's peaks that are ego-noise, given the robot's history up to it."""
@@ -149,7 +183,7 @@ class EgoNoiseTracker:
     def _is_ego(self, lag: float, history: PoseHistory) -> bool:
         tolerance = self.params.ego_lag_tolerance_samples
         poses = history.poses
-        needed = max(self.params.ego_poses_min, math.ceil(self.params.ego_share_min * len(poses)))
+        needed = self._needed(history)
         # The lags within twice the tolerance (room for rounding) outnumber the poses
         # holding one within it: too few, and no pose need be looked at.
         if history.lags_near(lag, 2 * tolerance) < needed:

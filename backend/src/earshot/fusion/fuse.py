@@ -25,7 +25,7 @@ import numpy.typing as npt
 
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.corroboration import Corroboration, PoseEvidence
-from earshot.fusion.egonoise import EgoNoiseTracker, without_lags
+from earshot.fusion.egonoise import EgoFinding, EgoNoiseTracker, without_lags
 from earshot.fusion.footprint import Footprint, LagTable, axis_step, footprint, lag_table
 from earshot.fusion.grid import EMPTY_RECT, GridGeometry, Layers, Rect, bounding
 from earshot.fusion.kernel import apply_pose, compose_reading
@@ -238,9 +238,9 @@ class Fusion:
         pending_reading: tuple[Measurement, ...] = ()
         ego_lags = self.ego_noise.known()
         if group is not None and group.pending:
-            reading, found = self._pose_reading(group.pending, self.ego_noise.would_find)
+            reading, finding = self._pose_reading(group.pending, self.ego_noise.would_find)
             pending_reading = (reading,)
-            ego_lags = self.ego_noise.known_after(reading.robot, found)
+            ego_lags = finding.known
             group = group.composed_so_far()
             change = self._fold(group, reading)
             if change is not None and _is_look(reading, change):
@@ -253,14 +253,14 @@ class Fusion:
     def _pose_reading(
         self,
         readings: list[Measurement],
-        ego_lags_of: Callable[[Measurement], tuple[float, ...]],
-    ) -> tuple[Measurement, tuple[float, ...]]:
-        """The pose's one reading, looking past the ego lags `ego_lags_of` finds in it."""
+        find_ego: Callable[[Measurement], EgoFinding],
+    ) -> tuple[Measurement, EgoFinding]:
+        """The pose's one reading, looking past the ego lags `find_ego` finds in it."""
         reading = pose_reading(readings, self.params)
-        ego_lags = ego_lags_of(reading)
-        if ego_lags:
-            reading = pose_reading(readings, self.params, ego_lags)
-        return reading, ego_lags
+        finding = find_ego(reading)
+        if finding.lags:
+            reading = pose_reading(readings, self.params, finding.lags)
+        return reading, finding
 
     def _apply(self, group: _PoseGroup, layers: Layers) -> Rect:
         """Apply a composed pose to the cells of its footprint in `layers`."""
