@@ -214,6 +214,47 @@ def test_regions_heard_from_other_poses_are_no_rivals() -> None:
     assert [(r.x_m, r.y_m) for r in kept] == [rival]
 
 
+def echo_looks(echo_scores: tuple[float, ...]) -> tuple[list[Measurement], tuple[float, float]]:
+    """A source heard from three poses, and two more poses' second peaks crossing beside it.
+
+    Poses A, B and C hear the source alone (peak score 1). D and E hear it too, and a
+    second peak each, with `echo_scores`, whose bearings cross at a ghost 2 m off.
+    """
+    source, ghost = (3.0, 3.0), (1.0, 4.5)
+    looks = [
+        reading((x, y, facing((x, y), source)), [source], float(i))
+        for i, (x, y) in enumerate([(3.0, 0.0), (6.0, 3.0), (5.5, 5.5)])
+    ]
+    for i, xy in enumerate([(0.0, 2.0), (3.5, 6.0)]):
+        between = ((source[0] + ghost[0]) / 2, (source[1] + ghost[1]) / 2)
+        look = reading((*xy, facing(xy, between)), [source, ghost], 3.0 + i)
+        looks.append(dataclasses.replace(look, peak_scores=(1.0, echo_scores[i])))
+    return looks, ghost
+
+
+@pytest.mark.parametrize(
+    ("echo_scores", "hits_min", "ghost_kept"),
+    [
+        ((0.6, 0.5), 2, False),  # echoes: two lesser peaks are one pose short
+        ((0.6, 0.5), 1, True),  # a second source's lesser peaks, one pose more than asked
+        ((1.0, 0.5), 2, True),  # D hears the second sound as loud as the first
+    ],
+)
+def test_a_region_of_lesser_peaks_only_needs_a_pose_more(
+    echo_scores: tuple[float, float], hits_min: int, ghost_kept: bool
+) -> None:
+    params = Parameters(hits_min=hits_min)
+    looks, ghost = echo_looks(echo_scores)
+    source = (3.0, 3.0)
+    for look in looks[3:]:
+        assert zone_residuals(look, *source, params)
+        assert len(zone_residuals(look, *ghost, params)) == 1
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    regions = [Region(*source, spread, 0.1, 0.9, 40), Region(*ghost, spread, 0.1, 0.8, 40)]
+    kept = [(r.x_m, r.y_m) for r in explain_away(regions, looks, params)]
+    assert kept == ([source, ghost] if ghost_kept else [source])
+
+
 TONE_HZ = 3200.0
 TONE_PERIOD_SAMPLES = 48000.0 / TONE_HZ  # 15: a 20 cm pair hears the tone every 15 lags
 

@@ -134,10 +134,14 @@ def explain_away(
     too. Each bearing (a look's peak) explains at most one source. Greedily, as a
     consensus search does, the region crossed by the most poses' unspent bearings is
     kept first (the more confident of a tie), and spends them; a region needs
-    `hits_min` such poses. Regions heard from the same poses that share `hits_min` of
-    those bearings are rival explanations of one hearing (they differ in which of a
-    pose's peaks they take, or in where along the shared bearings they lie): of them
-    the one the bearings cross best is kept (see `crossing`). A tone's aliases are one
+    `hits_min` such poses, and one more (`SECONDARY_EXTRA_POSES`) when none of them
+    is its look's strongest peak: an echo is weaker than the sound it repeats, so
+    echoes' bearings crossing at a ghost are all lesser peaks, while a source is the
+    strongest sound of some pose that hears it alone. Regions heard from the same
+    poses that share `hits_min` of those bearings are rival explanations of one
+    hearing (they differ in which of a pose's peaks they take, or in where along the
+    shared bearings they lie): of them the one the bearings cross best is kept (see
+    `crossing`). A tone's aliases are one
     sound (see `alias_groups`): a kept region that spends one spends them all. The
     result keeps the regions' order (most confident first).
     """
@@ -175,6 +179,12 @@ def explain_away(
         heard = poses(claimed)
         if len(heard) < params.hits_min:
             break
+        if len(heard) < params.hits_min + SECONDARY_EXTRA_POSES and not any(
+            _is_strongest(looks[look], peak) for look, peak in claimed
+        ):
+            # Only lesser bearings hold it: one pose more, or it is an echoes' crossing.
+            remaining.remove(best)
+            continue
         rivals = [
             index
             for index in remaining
@@ -186,6 +196,17 @@ def explain_away(
             spent |= one_sound.get(bearing, {bearing})
         remaining.remove(best)
     return [regions[index] for index in sorted(kept)]
+
+
+SECONDARY_EXTRA_POSES = 1
+"""Poses beyond `hits_min` a region needs when it holds none of its looks' strongest peaks.
+
+A wall's echo travels farther and loses some of its energy to the wall: it is always
+weaker than the direct sound at a pose, never its strongest peak. A second source is
+its poses' lesser peak wherever a louder one is heard too, and its poses' strongest
+where it is heard alone or is the nearer. Held out, regions of only lesser peaks needing
+one pose more dropped a fifth of the false candidates (echo and alias crossings) and
+one of 312 sources."""
 
 
 ALIAS_DIP = 0.9
@@ -201,6 +222,11 @@ aliases are equally high but for noise."""
 ALIAS_TROUGH_OFF_MIDDLE = 0.15
 """The trough between two aliases lies midway (a cosine's), within this fraction of
 their spacing; a strong peak's side lobe beside it does not."""
+
+
+def _is_strongest(measurement: Measurement, peak: int) -> bool:
+    """Whether the peak is as high as the look's highest (a tone's aliases all are)."""
+    return measurement.peak_scores[peak] >= max(measurement.peak_scores)
 
 
 def alias_groups(measurement: Measurement) -> list[set[int]]:
