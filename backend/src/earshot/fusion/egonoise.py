@@ -166,7 +166,7 @@ class EgoNoiseTracker:
         """Whether enough of the history's poses hold a peak within the tolerance of `lag`."""
         tolerance = self.params.ego_lag_tolerance_samples
         needed = self._needed(history)
-        if history.lags_near(lag, tolerance) < needed:
+        if history.lags_near(lag, 2 * tolerance) < needed:  # room for rounding, as `_is_ego`
             return False
         holding = sum(
             any(abs(other - lag) <= tolerance for other in pose.peak_lags_samples)
