@@ -48,6 +48,16 @@ class Parameters(BaseModel):
         description="Cross-spectrum weighting: phat, phat-beta, scot, phat-snr or none.",
         json_schema_extra=_unit(""),
     )
+    diffuse_field_weighting: bool = Field(
+        True,
+        title="Diffuse-field weighting",
+        description=(
+            "Weigh each bin by √(1 − Γ²), Γ = sinc(2πfd/c) the coherence a room's diffuse"
+            " field has between the microphones: where it is coherent (low frequencies,"
+            " close microphones) its echoes pull delays towards the broadside."
+        ),
+        json_schema_extra=_unit(""),
+    )
     phat_beta: float = Field(
         0.7,
         title="PHAT-β exponent",

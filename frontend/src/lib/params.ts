@@ -100,6 +100,7 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
       'band_low_hz',
       'band_high_hz',
       'weighting',
+      'diffuse_field_weighting',
       'phat_beta',
       'reverberation_time_s',
       'reverberation_level',

@@ -10,7 +10,7 @@ import numpy as np
 
 from earshot.audio.block import Block
 from earshot.dsp.direct_sound import DirectSound
-from earshot.dsp.gcc import weighted_spectrum
+from earshot.dsp.gcc import diffuse_field_weights, weighted_spectrum
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import Peak, PeakFinder, noise_deviation
 from earshot.dsp.spectra import (
@@ -63,12 +63,19 @@ class DelayEstimator:
         self.direct_sound = (
             DirectSound(self.layout, params) if params.weighting == "phat-snr" else None
         )
+        self.bin_weights = (
+            diffuse_field_weights(
+                self.layout.band_frequencies_hz, geometry.spacing_m, geometry.speed_of_sound_m_s
+            )
+            if params.diffuse_field_weighting
+            else None
+        )
 
     def observe(self, block: Block) -> list[Observation]:
         """One observation per whole analysis window in the block (a partial tail is left)."""
         self._check(block)
         spectra = self._spectra(block)
-        weighted = weighted_spectrum(spectra, self.params)
+        weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
         evidence = self.peak_finder.evidence(weighted)
         window_s = self.layout.window_frames / block.sample_rate_hz
         observations = []
@@ -106,7 +113,7 @@ class DelayEstimator:
             spectra = self._spectra(block)
             if spectra.energy_dbfs.size == 0:
                 continue
-            weighted = weighted_spectrum(spectra, self.params)
+            weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
             passing = spectra.energy_dbfs >= self.params.energy_threshold_dbfs
             weighted_sum += weighted[passing].sum(axis=0)
             magnitude_sum += np.abs(weighted[passing]).sum(axis=0)

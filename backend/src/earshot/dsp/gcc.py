@@ -84,12 +84,37 @@ WEIGHTINGS: dict[WeightingName, Weighting] = {
 }
 
 
-def weighted_spectrum(spectra: WindowSpectra, params: Parameters) -> ComplexArray:
+def diffuse_field_weights(
+    band_frequencies_hz: npt.NDArray[np.float64], spacing_m: float, speed_of_sound_m_s: float
+) -> RealArray:
+    """Each band bin's weight √(1 − Γ²) against a room's diffuse field, Γ its coherence.
+
+    A reverberant room's late sound arrives from every direction at once: between two
+    microphones d apart its coherence is Γ(f) = sin(kd)/(kd), k = 2πf/c (a spherically
+    isotropic field). Its cross spectrum is real, as a source's at the broadside is, so
+    where Γ is near 1 (below c/2d: 860 Hz for a 20 cm pair, 1.7 kHz for 10 cm) the tail
+    of every sound votes for the broadside and pulls a source's peak towards it. Of the
+    field's power in a bin, the share 1 − Γ² is incoherent between the microphones and
+    tells the direct sound's delay apart from it: weighed by its square root, a bin's
+    power in the correlation is that share.
+    """
+    coherence = np.sinc(2.0 * band_frequencies_hz * spacing_m / speed_of_sound_m_s)
+    weights: RealArray = np.sqrt(1.0 - coherence**2).astype(np.float32)
+    return weights
+
+
+def weighted_spectrum(
+    spectra: WindowSpectra, params: Parameters, bin_weights: RealArray | None = None
+) -> ComplexArray:
     """The cross spectrum of each window, weighted and normalised to unit total magnitude.
 
-    Returns (windows, band bins); a window with no energy at all stays zero.
+    `bin_weights` (one per band bin, see `diffuse_field_weights`) scale the weighting's
+    bins before the normalisation. Returns (windows, band bins); a window with no energy
+    at all stays zero.
     """
     weighted = WEIGHTINGS[params.weighting](spectra, params)
+    if bin_weights is not None:
+        weighted = weighted * bin_weights
     total = np.sum(np.abs(weighted), axis=1, keepdims=True)
     normalised: ComplexArray = (weighted / np.maximum(total, _TINY)).astype(np.complex64)
     return normalised
