@@ -56,7 +56,9 @@ def test_live_demo_finds_victims(tmp_path: Path) -> None:
         found: list[Any] = []
         near: dict[str, float] = {}
         with httpx.Client(base_url=url, timeout=10.0) as client:
-            while time.monotonic() < deadline and len(near) < 2:
+            # Polled until what the asserts below ask holds (or the deadline passes): which
+            # victims are found first depends on the route, not on what is asked.
+            while time.monotonic() < deadline and not ("knocking" in near and len(near) >= 2):
                 assert process.poll() is None, log.read_text()
                 try:
                     found, _heard = candidates(client)
