@@ -141,9 +141,9 @@ def explain_away(
     poses that share `hits_min` of those bearings are rival explanations of one
     hearing (they differ in which of a pose's peaks they take, or in where along the
     shared bearings they lie): of them the one the bearings cross best is kept (see
-    `crossing`). A tone's aliases are one
-    sound (see `alias_groups`): a kept region that spends one spends them all. The
-    result keeps the regions' order (most confident first).
+    `crossing`). A tone's aliases are one sound (see `alias_groups`): a kept region
+    that spends one spends them all. The result keeps the regions' order (most
+    confident first).
     """
     residuals = [
         {
@@ -205,8 +205,8 @@ A wall's echo travels farther and loses some of its energy to the wall: it is al
 weaker than the direct sound at a pose, never its strongest peak. A second source is
 its poses' lesser peak wherever a louder one is heard too, and its poses' strongest
 where it is heard alone or is the nearer. Held out, regions of only lesser peaks needing
-one pose more dropped a fifth of the false candidates (echo and alias crossings) and
-one of 312 sources."""
+one pose more dropped 28 of 104 false candidates (echo and alias crossings) and one of
+312 sources."""
 
 
 ALIAS_DIP = 0.9
