@@ -164,15 +164,7 @@ class EgoNoiseTracker:
 
     def _recurs(self, lag: float, history: PoseHistory) -> bool:
         """Whether enough of the history's poses hold a peak within the tolerance of `lag`."""
-        tolerance = self.params.ego_lag_tolerance_samples
-        needed = self._needed(history)
-        if history.lags_near(lag, 2 * tolerance) < needed:  # room for rounding, as `_is_ego`
-            return False
-        holding = sum(
-            any(abs(other - lag) <= tolerance for other in pose.peak_lags_samples)
-            for pose in history.poses
-        )
-        return holding >= needed
+        return self._members(lag, history) is not None
 
     def _ego_lags(self, reading: Measurement, history: PoseHistory) -> tuple[float, ...]:
         """The reading's peaks that are ego-noise, given the robot's history up to it."""
@@ -181,17 +173,30 @@ class EgoNoiseTracker:
         return tuple(lag for lag in reading.peak_lags_samples if self._is_ego(lag, history))
 
     def _is_ego(self, lag: float, history: PoseHistory) -> bool:
+        members = self._members(lag, history)
+        return members is not None and not explained_by_one_place(
+            members,
+            PLACE_TOLERANCE_FACTOR * self.params.ego_lag_tolerance_samples,
+            self.params.reliable_range_m,
+        )
+
+    def _members(self, lag: float, history: PoseHistory) -> list[tuple[PairGeometry, float]] | None:
+        """The poses holding `lag` (each its pair and its nearest lag), if enough do.
+
+        None when fewer than `_needed` of the history's poses hold a peak within
+        `ego_lag_tolerance_samples` of it.
+        """
         tolerance = self.params.ego_lag_tolerance_samples
         poses = history.poses
         needed = self._needed(history)
         # The lags within twice the tolerance (room for rounding) outnumber the poses
         # holding one within it: too few, and no pose need be looked at.
         if history.lags_near(lag, 2 * tolerance) < needed:
-            return False
+            return None
         members: list[tuple[PairGeometry, float]] = []
         for seen, pose in enumerate(poses):
             if len(members) + len(poses) - seen < needed:
-                return False  # too few poses left to hold it
+                return None  # too few poses left to hold it
             # The pose's lag nearest to this one within the tolerance (the first of equals).
             nearest: float | None = None
             nearest_gap = tolerance
@@ -201,11 +206,7 @@ class EgoNoiseTracker:
                     nearest, nearest_gap = other, gap
             if nearest is not None:
                 members.append((pose.pair, nearest))
-        if len(members) < needed:
-            return False
-        return not explained_by_one_place(
-            members, PLACE_TOLERANCE_FACTOR * tolerance, self.params.reliable_range_m
-        )
+        return members if len(members) >= needed else None
 
 
 def without_lags(
