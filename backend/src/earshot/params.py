@@ -58,6 +58,16 @@ class Parameters(BaseModel):
         ),
         json_schema_extra=_unit(""),
     )
+    diffuse_field_subtraction: bool = Field(
+        True,
+        title="Diffuse-field subtraction",
+        description=(
+            "phat-snr: take a room's diffuse field out of each bin's phase before it"
+            " votes: its share, from the bin's coherent-to-diffuse ratio (Schwarz &"
+            " Kellermann 2015), is real and pulls delays towards the broadside."
+        ),
+        json_schema_extra=_unit(""),
+    )
     phat_beta: float = Field(
         0.7,
         title="PHAT-β exponent",

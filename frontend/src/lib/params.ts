@@ -101,6 +101,7 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
       'band_high_hz',
       'weighting',
       'diffuse_field_weighting',
+      'diffuse_field_subtraction',
       'phat_beta',
       'reverberation_time_s',
       'reverberation_level',

@@ -24,8 +24,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 import scipy.signal
 
+from earshot.dsp.diffuse_field import diffuse_cross
 from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray
 from earshot.params import Parameters
 
@@ -82,19 +84,40 @@ class DirectCross:
 class DirectSound:
     """The floor and the reverberant tail of one pair's stream, kept from block to block."""
 
-    def __init__(self, layout: FrameLayout, params: Parameters) -> None:
-        """Follow a stream cut as `layout` cuts it, in a room of the parameters' reverberation."""
+    def __init__(
+        self,
+        layout: FrameLayout,
+        params: Parameters,
+        diffuse_coherence: npt.NDArray[np.float64] | None = None,
+    ) -> None:
+        """Follow a stream cut as `layout` cuts it, in a room of the parameters' reverberation.
+
+        `diffuse_coherence` is the room's diffuse field's coherence Γ between the pair's
+        microphones, per band bin (`diffuse_field.diffuse_field_coherence`), or None to
+        leave the field in the phases.
+        """
+        self.diffuse_coherence = diffuse_coherence
         self.decay_per_hop = reverberation_decay_per_hop(layout, params.reverberation_time_s)
         self.level = params.reverberation_level
         self.floor = NoiseFloor()
         self._state: RealArray | None = None
 
-    def weigh(self, frame_cross: ComplexArray, window_power: RealArray) -> DirectCross:
+    def weigh(
+        self,
+        frame_cross: ComplexArray,
+        window_power: RealArray,
+        window_cross: ComplexArray | None = None,
+    ) -> DirectCross:
         """The direct-sound cross spectra of a block, from its frames' cross spectra.
 
         `frame_cross` (windows, frames, bins) is each frame's X1·conj(X0), whose magnitude
-        is the frame's pair power |X0|·|X1|; `window_power` (windows, bins) is the pair's
-        frame-averaged power √(S₀₀S₁₁), from which the floor is updated.
+        is the frame's pair power |X0|·|X1|; `window_power` (windows, bins) the pair's
+        frame-averaged power √(S₀₀S₁₁), from which the floor is updated; `window_cross`
+        the frames' mean cross, when the caller has it already. Given the room's
+        `diffuse_coherence`, each frame's bin votes with the phase of its cross less the
+        diffuse field's part of its window's (`diffuse_field.diffuse_cross`): what is
+        left is the direct sound's. Its share of direct sound is still weighed on its
+        whole power.
         """
         windows, per_window, bins = frame_cross.shape
         floor = NOISE_FLOOR_MARGIN * self.floor.update(window_power)
@@ -111,7 +134,13 @@ class DirectSound:
         above = power / np.maximum(floor + tail, 1e-30)
         snr = np.maximum(above - 1.0, 0.0)
         share = (snr / (1.0 + snr)).reshape(windows, per_window, bins)
-        whitened = frame_cross / np.maximum(magnitude, 1e-20)
+        phased, phased_magnitude = frame_cross, magnitude
+        if self.diffuse_coherence is not None:
+            mean_cross = frame_cross.mean(axis=1) if window_cross is None else window_cross
+            diffuse = diffuse_cross(mean_cross, window_power, self.diffuse_coherence)
+            phased = frame_cross - diffuse[:, np.newaxis, :]
+            phased_magnitude = np.abs(phased)
+        whitened = phased / np.maximum(phased_magnitude, 1e-20)
         direct: ComplexArray = (share * whitened).sum(axis=1).astype(np.complex64)
         mean_share: RealArray = share.mean(axis=(1, 2)).astype(np.float32)
         return DirectCross(direct, mean_share)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from earshot.audio.block import Block
+from earshot.dsp.diffuse_field import diffuse_field_coherence
 from earshot.dsp.direct_sound import DirectSound
 from earshot.dsp.gcc import diffuse_field_weights, weighted_spectrum
 from earshot.dsp.geometry import PairGeometry
@@ -60,8 +61,17 @@ class DelayEstimator:
             params.peak_significance_min,
             params.secondary_peak_ratio_min,
         )
+        diffuse_coherence = (
+            diffuse_field_coherence(
+                self.layout.band_frequencies_hz, geometry.spacing_m, geometry.speed_of_sound_m_s
+            )
+            if params.diffuse_field_subtraction
+            else None
+        )
         self.direct_sound = (
-            DirectSound(self.layout, params) if params.weighting == "phat-snr" else None
+            DirectSound(self.layout, params, diffuse_coherence)
+            if params.weighting == "phat-snr"
+            else None
         )
         self.bin_weights = (
             diffuse_field_weights(

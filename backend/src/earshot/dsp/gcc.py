@@ -27,6 +27,7 @@ from collections.abc import Callable
 import numpy as np
 import numpy.typing as npt
 
+from earshot.dsp.diffuse_field import diffuse_field_coherence
 from earshot.dsp.spectra import ComplexArray, RealArray, WindowSpectra
 from earshot.params import Parameters, WeightingName
 
@@ -89,16 +90,13 @@ def diffuse_field_weights(
 ) -> RealArray:
     """Each band bin's weight √(1 − Γ²) against a room's diffuse field, Γ its coherence.
 
-    A reverberant room's late sound arrives from every direction at once: between two
-    microphones d apart its coherence is Γ(f) = sin(kd)/(kd), k = 2πf/c (a spherically
-    isotropic field). Its cross spectrum is real, as a source's at the broadside is, so
-    where Γ is near 1 (below c/2d: 860 Hz for a 20 cm pair, 1.7 kHz for 10 cm) the tail
-    of every sound votes for the broadside and pulls a source's peak towards it. Of the
-    field's power in a bin, the share 1 − Γ² is incoherent between the microphones and
-    tells the direct sound's delay apart from it: weighed by its square root, a bin's
-    power in the correlation is that share.
+    Where Γ is near 1 (see `dsp.diffuse_field`) the tail of every sound votes for the
+    broadside and pulls a source's peak towards it. Of the field's power in a bin, the
+    share 1 − Γ² is incoherent between the microphones and tells the direct sound's
+    delay apart from it: weighed by its square root, a bin's power in the correlation
+    is that share.
     """
-    coherence = np.sinc(2.0 * band_frequencies_hz * spacing_m / speed_of_sound_m_s)
+    coherence = diffuse_field_coherence(band_frequencies_hz, spacing_m, speed_of_sound_m_s)
     weights: RealArray = np.sqrt(1.0 - coherence**2).astype(np.float32)
     return weights
 

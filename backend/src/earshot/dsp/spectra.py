@@ -130,4 +130,4 @@ def window_spectra(
     window = WindowSpectra(cross, power0, power1, energy_dbfs)
     if direct_sound is None:
         return window
-    return replace(window, direct=direct_sound.weigh(frame_cross, window.pair_power))
+    return replace(window, direct=direct_sound.weigh(frame_cross, window.pair_power, cross))
