@@ -24,7 +24,7 @@ def test_the_weights_are_the_incoherent_share_of_a_diffuse_fields_power() -> Non
     spacing_m = 0.2
     first_zero_hz = SPEED_M_S / (2.0 * spacing_m)  # kd = π: the field is incoherent there
     frequencies = np.array([0.0, first_zero_hz / 2, first_zero_hz, 1.5 * first_zero_hz])
-    weights = diffuse_field_weights(frequencies, spacing_m, SPEED_M_S)
+    weights = diffuse_field_weights(diffuse_field_coherence(frequencies, spacing_m, SPEED_M_S))
     kd = 2 * math.pi * frequencies[1:] * spacing_m / SPEED_M_S
     coherence = np.concatenate([[1.0], np.sin(kd) / kd])
     assert weights == pytest.approx(np.sqrt(1 - coherence**2), abs=1e-6)
@@ -32,7 +32,7 @@ def test_the_weights_are_the_incoherent_share_of_a_diffuse_fields_power() -> Non
     assert weights[1] == pytest.approx(math.sqrt(1 - 4 / math.pi**2), abs=1e-6)
     assert weights[2] == pytest.approx(1.0, abs=1e-6)
     # A closer pair hears the field coherently up to higher frequencies.
-    closer = diffuse_field_weights(frequencies, spacing_m / 2, SPEED_M_S)
+    closer = diffuse_field_weights(diffuse_field_coherence(frequencies, spacing_m / 2, SPEED_M_S))
     assert np.all(closer[1:] < weights[1:])
 
 

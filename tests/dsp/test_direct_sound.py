@@ -57,6 +57,12 @@ def cross_of(frames: np.ndarray) -> np.ndarray:
     return frames[1] * np.conj(frames[0])
 
 
+def weigh(direct: DirectSound, frames: np.ndarray, window_power: np.ndarray) -> DirectCross:
+    """`DirectSound.weigh` of the frames' cross and its mean, as `window_spectra` gives them."""
+    cross = cross_of(frames)
+    return direct.weigh(cross, window_power, cross.mean(axis=1))
+
+
 def test_each_frame_votes_with_its_share_of_sound_above_the_floor_and_the_tail() -> None:
     # One window of 4 frames over a floor of 1: silence, a burst of 100, its echo of 10
     # and silence again.
@@ -64,7 +70,7 @@ def test_each_frame_votes_with_its_share_of_sound_above_the_floor_and_the_tail()
     direct = DirectSound(LAYOUT, params)
     frames = frames_of(np.array([1.0, 100.0, 10.0, 1.0]), lag_samples=5.0)
     floor_power = np.ones((1, frames.shape[-1]), dtype=np.float32)
-    result = direct.weigh(cross_of(frames), floor_power)
+    result = weigh(direct, frames, floor_power)
     gamma, floor = direct.decay_per_hop, NOISE_FLOOR_MARGIN * 1.0
     powers = [1.0, 100.0, 10.0, 1.0]
     tail, shares = 0.0, []
@@ -84,13 +90,12 @@ def test_the_tail_is_carried_into_the_next_block() -> None:
     quiet = frames_of(np.array([10.0, 10.0, 10.0, 10.0]), lag_samples=0.0)
     floor_power = np.ones((1, loud.shape[-1]), dtype=np.float32)
     after_burst = DirectSound(LAYOUT, params)
-    after_burst.weigh(cross_of(loud), floor_power)
+    weigh(after_burst, loud, floor_power)
     fresh = DirectSound(LAYOUT, params)
-    fresh.weigh(cross_of(frames_of(np.ones(4), 0.0)), floor_power)
+    weigh(fresh, frames_of(np.ones(4), 0.0), floor_power)
     # the same quiet block, after a burst's tail and after none: less of it is new
     assert (
-        after_burst.weigh(cross_of(quiet), floor_power).share[0]
-        < fresh.weigh(cross_of(quiet), floor_power).share[0]
+        weigh(after_burst, quiet, floor_power).share[0] < weigh(fresh, quiet, floor_power).share[0]
     )
 
 

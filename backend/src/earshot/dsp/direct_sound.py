@@ -106,14 +106,14 @@ class DirectSound:
         self,
         frame_cross: ComplexArray,
         window_power: RealArray,
-        window_cross: ComplexArray | None = None,
+        window_cross: ComplexArray,
     ) -> DirectCross:
         """The direct-sound cross spectra of a block, from its frames' cross spectra.
 
         `frame_cross` (windows, frames, bins) is each frame's X1·conj(X0), whose magnitude
         is the frame's pair power |X0|·|X1|; `window_power` (windows, bins) the pair's
         frame-averaged power √(S₀₀S₁₁), from which the floor is updated; `window_cross`
-        the frames' mean cross, when the caller has it already. Given the room's
+        the frames' mean cross. Given the room's
         `diffuse_coherence`, each frame's bin votes with the phase of its cross less the
         diffuse field's part of its window's (`diffuse_field.diffuse_cross`): what is
         left is the direct sound's. Its share of direct sound is still weighed on its
@@ -136,8 +136,7 @@ class DirectSound:
         share = (snr / (1.0 + snr)).reshape(windows, per_window, bins)
         phased, phased_magnitude = frame_cross, magnitude
         if self.diffuse_coherence is not None:
-            mean_cross = frame_cross.mean(axis=1) if window_cross is None else window_cross
-            diffuse = diffuse_cross(mean_cross, window_power, self.diffuse_coherence)
+            diffuse = diffuse_cross(window_cross, window_power, self.diffuse_coherence)
             phased = frame_cross - diffuse[:, np.newaxis, :]
             phased_magnitude = np.abs(phased)
         whitened = phased / np.maximum(phased_magnitude, 1e-20)

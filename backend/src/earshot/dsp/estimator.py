@@ -61,24 +61,18 @@ class DelayEstimator:
             params.peak_significance_min,
             params.secondary_peak_ratio_min,
         )
-        diffuse_coherence = (
-            diffuse_field_coherence(
-                self.layout.band_frequencies_hz, geometry.spacing_m, geometry.speed_of_sound_m_s
-            )
-            if params.diffuse_field_subtraction
-            else None
+        coherence = diffuse_field_coherence(
+            self.layout.band_frequencies_hz, geometry.spacing_m, geometry.speed_of_sound_m_s
         )
         self.direct_sound = (
-            DirectSound(self.layout, params, diffuse_coherence)
+            DirectSound(
+                self.layout, params, coherence if params.diffuse_field_subtraction else None
+            )
             if params.weighting == "phat-snr"
             else None
         )
         self.bin_weights = (
-            diffuse_field_weights(
-                self.layout.band_frequencies_hz, geometry.spacing_m, geometry.speed_of_sound_m_s
-            )
-            if params.diffuse_field_weighting
-            else None
+            diffuse_field_weights(coherence) if params.diffuse_field_weighting else None
         )
 
     def observe(self, block: Block) -> list[Observation]:

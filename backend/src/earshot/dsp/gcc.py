@@ -27,7 +27,6 @@ from collections.abc import Callable
 import numpy as np
 import numpy.typing as npt
 
-from earshot.dsp.diffuse_field import diffuse_field_coherence
 from earshot.dsp.spectra import ComplexArray, RealArray, WindowSpectra
 from earshot.params import Parameters, WeightingName
 
@@ -85,18 +84,15 @@ WEIGHTINGS: dict[WeightingName, Weighting] = {
 }
 
 
-def diffuse_field_weights(
-    band_frequencies_hz: npt.NDArray[np.float64], spacing_m: float, speed_of_sound_m_s: float
-) -> RealArray:
-    """Each band bin's weight √(1 − Γ²) against a room's diffuse field, Γ its coherence.
+def diffuse_field_weights(coherence: npt.NDArray[np.float64]) -> RealArray:
+    """Each band bin's weight √(1 − Γ²) against a room's diffuse field of coherence Γ.
 
-    Where Γ is near 1 (see `dsp.diffuse_field`) the tail of every sound votes for the
-    broadside and pulls a source's peak towards it. Of the field's power in a bin, the
-    share 1 − Γ² is incoherent between the microphones and tells the direct sound's
-    delay apart from it: weighed by its square root, a bin's power in the correlation
-    is that share.
+    Γ per band bin is `diffuse_field.diffuse_field_coherence`'s. Where it is near 1 the
+    tail of every sound votes for the broadside and pulls a source's peak towards it.
+    Of the field's power in a bin, the share 1 − Γ² is incoherent between the
+    microphones and tells the direct sound's delay apart from it: weighed by its square
+    root, a bin's power in the correlation is that share.
     """
-    coherence = diffuse_field_coherence(band_frequencies_hz, spacing_m, speed_of_sound_m_s)
     weights: RealArray = np.sqrt(1.0 - coherence**2).astype(np.float32)
     return weights
 
