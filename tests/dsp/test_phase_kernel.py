@@ -8,7 +8,12 @@ from earshot.audio.block import Block
 from earshot.dsp.estimator import DelayEstimator
 from earshot.dsp.gcc import correlation, steering
 from earshot.dsp.geometry import PairGeometry
-from earshot.dsp.phase_kernel import kernel_moments, nonlinear_correlation
+from earshot.dsp.phase_kernel import (
+    kernel_moments,
+    nonlinear_correlation,
+    tone_trough_ratio,
+    voting_alpha,
+)
 from earshot.dsp.spectra import FrameLayout
 from earshot.params import Parameters
 
@@ -36,6 +41,33 @@ def test_the_kernels_moments_under_random_phase_are_its_integrals(alpha: float) 
     got_mean, got_variance = kernel_moments(alpha)
     assert got_mean == pytest.approx(mean, abs=1e-6)
     assert got_variance == pytest.approx(square - mean**2, abs=1e-6)
+
+
+@pytest.mark.parametrize("alpha", [0.36, 0.7, 5.0])
+def test_a_tones_evidence_midway_between_its_aliases_is_the_trough_ratio(alpha: float) -> None:
+    # One bin (a tone) votes alone: its evidence is periodic in the bin's period, highest
+    # at its lag and its aliases, lowest midway, where its phase is opposite.
+    tone = int(np.argmin(np.abs(OMEGA * RATE_HZ / (2 * math.pi) - 3200.0)))
+    period = 2 * math.pi / OMEGA[tone]
+    lags = np.array([4.0, 4.0 + period / 2, 4.0 + period, 4.0 - period / 2])
+    weight = np.zeros((1, 4, OMEGA.size), dtype=np.float32)
+    weight[..., tone] = 1.0
+    phases = np.exp(-1j * OMEGA * 4.0)[np.newaxis, np.newaxis, :].repeat(4, axis=1)
+    evidence = nonlinear_correlation(
+        phases.astype(np.complex128), weight, steering(OMEGA, lags), alpha, np.array([0.01])
+    )[0]
+    assert evidence[2] == pytest.approx(evidence[0], rel=1e-5)  # float32 evidence
+    ratio = tone_trough_ratio(alpha)
+    assert evidence[1] / evidence[0] == pytest.approx(ratio, rel=1e-5)
+    assert evidence[3] / evidence[0] == pytest.approx(ratio, rel=1e-5)
+    assert -1.0 < ratio < 0.0
+
+
+def test_the_plain_correlations_trough_is_minus_its_peak_and_phat_snr_alone_votes() -> None:
+    assert tone_trough_ratio(0.0) == -1.0
+    assert tone_trough_ratio(0.7) == pytest.approx(-0.364, abs=1e-3)
+    assert voting_alpha(Parameters(phase_kernel_alpha=1.2)) == 1.2
+    assert voting_alpha(Parameters(weighting="phat", phase_kernel_alpha=1.2)) == 0.0
 
 
 @pytest.mark.parametrize("lag", [-21.0, -6.0, 0.0, 3.0, 17.0, 27.0])

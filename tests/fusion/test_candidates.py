@@ -4,7 +4,11 @@ import math
 import numpy as np
 import pytest
 
+from earshot.dsp.gcc import steering
 from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import evidence_peaks
+from earshot.dsp.phase_kernel import nonlinear_correlation
+from earshot.dsp.spectra import FrameLayout
 from earshot.fusion.candidates import (
     CandidateTracker,
     HearingIndex,
@@ -279,17 +283,58 @@ def tone_look(pose_xy: tuple[float, float], source: tuple[float, float], t_s: fl
 def test_a_tones_aliases_are_one_group_and_two_sources_none() -> None:
     look = tone_look((0.0, 0.0), (1.0, 3.0), 0.0)
     assert len(look.peak_lags_samples) >= 3
-    assert alias_groups(look) == [set(range(len(look.peak_lags_samples)))]
+    assert alias_groups(look, Parameters()) == [set(range(len(look.peak_lags_samples)))]
     # two sources of some bandwidth: narrow peaks, the evidence near zero between them
     two = reading((0.0, 0.0, 0.3), [(1.0, 3.0), (3.0, 0.5)], 0.0)
-    assert alias_groups(two) == []
+    assert alias_groups(two, Parameters()) == []
+
+
+def voted_look(bin_lags: dict[int, float], frequencies_hz: np.ndarray) -> Measurement:
+    """A look whose evidence the nonlinear vote makes of bins each at its lag, and its peaks."""
+    pair = PairGeometry(0.2, 0.0, (0.0, 0.0), 48000.0, 343.0)
+    k = pair.max_integer_lag
+    omega = 2 * math.pi * frequencies_hz / pair.sample_rate_hz
+    phases = np.ones((1, 4, omega.size), dtype=np.complex64)
+    weight = np.zeros((1, 4, omega.size), dtype=np.float32)
+    for band_bin, lag in bin_lags.items():
+        phases[..., band_bin] = np.exp(-1j * omega[band_bin] * lag)
+        weight[..., band_bin] = 1.0
+    lags = np.arange(-k, k + 1).astype(np.float64)
+    alpha = Parameters().phase_kernel_alpha
+    evidence = nonlinear_correlation(phases, weight, steering(omega, lags), alpha, np.ones(1))[0]
+    lags_and_scores = evidence_peaks(evidence, 1.0, pair.max_lag_samples, 4.0, 4, 0.5)
+    peak_lags, peak_scores = zip(*lags_and_scores, strict=True)
+    return Measurement("r1", 0.0, pair, -20.0, evidence, 1.0, peak_lags, peak_scores)
+
+
+def test_a_tones_aliases_as_the_nonlinear_vote_hears_them_are_one_group() -> None:
+    # The nonlinear vote's evidence dips a third as far below zero between a tone's
+    # aliases as the correlation's cosine: aliases to phat-snr's evidence, not to a bar
+    # set for the plain correlation's.
+    frequencies_hz = FrameLayout.for_rate(48000.0, Parameters()).band_frequencies_hz
+    tone = int(np.argmin(np.abs(frequencies_hz - TONE_HZ)))
+    look = voted_look({tone - 1: 6.0, tone: 6.0, tone + 1: 6.0}, frequencies_hz)
+    assert len(look.peak_lags_samples) >= 3
+    assert sorted(look.peak_lags_samples) == pytest.approx(
+        [6.0 - 2 * TONE_PERIOD_SAMPLES, 6.0 - TONE_PERIOD_SAMPLES, 6.0, 6.0 + TONE_PERIOD_SAMPLES][
+            -len(look.peak_lags_samples) :
+        ],
+        abs=0.5,
+    )
+    assert alias_groups(look, Parameters()) == [set(range(len(look.peak_lags_samples)))]
+    assert alias_groups(look, Parameters(weighting="phat")) == []
+    # Two broadband sources voted alike: the evidence between them stays near zero.
+    every_bin = {b: (-10.0 if b % 2 else 12.0) for b in range(frequencies_hz.size)}
+    two = voted_look(every_bin, frequencies_hz)
+    assert sorted(two.peak_lags_samples) == pytest.approx([-10.0, 12.0], abs=0.2)
+    assert alias_groups(two, Parameters()) == []
 
 
 def test_peaks_of_unequal_height_or_with_an_off_centre_trough_are_no_aliases() -> None:
     look = tone_look((0.0, 0.0), (1.0, 3.0), 0.0)
     first, second = look.peak_lags_samples[:2]
     weaker = dataclasses.replace(look, peak_lags_samples=(first, second), peak_scores=(1.0, 0.5))
-    assert alias_groups(weaker) == []
+    assert alias_groups(weaker, Parameters()) == []
     # a strong source's negative side lobe next to it, a weaker source beyond it
     evidence = np.zeros_like(look.evidence)
     centre = (evidence.size - 1) // 2
@@ -297,7 +342,7 @@ def test_peaks_of_unequal_height_or_with_an_off_centre_trough_are_no_aliases() -
     lobed = dataclasses.replace(
         look, evidence=evidence, peak_lags_samples=(-10.0, 10.0), peak_scores=(1.0, 1.0)
     )
-    assert alias_groups(lobed) == []
+    assert alias_groups(lobed, Parameters()) == []
 
 
 def test_a_tones_aliases_explain_no_ghost_once_its_place_is_kept() -> None:

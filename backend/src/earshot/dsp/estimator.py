@@ -15,7 +15,7 @@ from earshot.dsp.direct_sound import DirectSound
 from earshot.dsp.gcc import diffuse_field_weights, direct_sound_heard, weighted_spectrum
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import Peak, PeakFinder, noise_deviation
-from earshot.dsp.phase_kernel import nonlinear_correlation
+from earshot.dsp.phase_kernel import nonlinear_correlation, voting_alpha
 from earshot.dsp.spectra import (
     ComplexArray,
     FrameLayout,
@@ -66,7 +66,7 @@ class DelayEstimator:
         coherence = diffuse_field_coherence(
             self.layout.band_frequencies_hz, geometry.spacing_m, geometry.speed_of_sound_m_s
         )
-        self.kernel_alpha = params.phase_kernel_alpha if params.weighting == "phat-snr" else 0.0
+        self.kernel_alpha = voting_alpha(params)
         """The nonlinear GCC's α (see `dsp.phase_kernel`); 0 for the plain correlation."""
         self.direct_sound = (
             DirectSound(

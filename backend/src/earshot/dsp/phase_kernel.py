@@ -29,6 +29,7 @@ import numpy.typing as npt
 from earshot.compiled import compiled
 from earshot.dsp.peaks import HANN_NOISE_BANDWIDTH_BINS
 from earshot.dsp.spectra import ComplexArray, RealArray
+from earshot.params import Parameters
 
 KERNEL_QUADRATURE_POINTS = 4096
 """Points over the circle at which a kernel's mean and variance under random phase are taken."""
@@ -40,6 +41,30 @@ def kernel_moments(alpha: float) -> tuple[float, float]:
     u = (np.arange(KERNEL_QUADRATURE_POINTS) + 0.5) * (2.0 * math.pi / KERNEL_QUADRATURE_POINTS)
     votes = 1.0 - np.tanh(alpha * 2.0 * np.abs(np.sin(u / 2.0)))
     return float(votes.mean()), float(votes.var())
+
+
+def voting_alpha(params: Parameters) -> float:
+    """The α windows' evidence is voted with: `phase_kernel_alpha` with `phat-snr`, else 0.
+
+    0 is the plain correlation (the other weightings weigh whole windows, not each frame's
+    bins by their direct sound, and keep it).
+    """
+    return params.phase_kernel_alpha if params.weighting == "phat-snr" else 0.0
+
+
+@functools.lru_cache(maxsize=32)
+def tone_trough_ratio(alpha: float) -> float:
+    """The evidence midway between a tone's aliases, as a fraction of theirs (negative).
+
+    A tone's bins all vote with one phase; the evidence, periodic in the tone's period, is
+    the kernel less its mean: 1 − mean at the aliases, 1 − tanh(2α) − mean midway, where
+    the phases are opposite. A cosine (α = 0: the plain correlation) falls to minus its
+    peak; the nonlinear kernel, near 1 on its phase only, less: −0.36 at α = 0.7.
+    """
+    if alpha <= 0.0:
+        return -1.0
+    mean, _ = kernel_moments(alpha)
+    return (1.0 - math.tanh(2.0 * alpha) - mean) / (1.0 - mean)
 
 
 def nonlinear_correlation(

@@ -18,6 +18,7 @@ import numpy.typing as npt
 import scipy.ndimage
 import scipy.optimize
 
+from earshot.dsp.phase_kernel import tone_trough_ratio, voting_alpha
 from earshot.fusion.corroboration import Corroboration
 from earshot.fusion.footprint import LagTable, lag_table
 from earshot.fusion.grid import Layers
@@ -158,7 +159,7 @@ def explain_away(
     one_sound = {
         (look, peak): {(look, other) for other in group}
         for look, measurement in enumerate(looks)
-        for group in alias_groups(measurement)
+        for group in alias_groups(measurement, params)
         for peak in group
     }
     spent: set[Bearing] = set()
@@ -210,10 +211,11 @@ one pose more dropped 28 of 104 false candidates (echo and alias crossings) and 
 
 
 ALIAS_DIP = 0.9
-"""How far below zero, as a fraction of the weaker peak, the evidence between two
-neighbouring peaks must swing for them to be one tone's aliases: a tone's correlation
-is a cosine, which falls to minus its peak between aliases; between two sources of
-some bandwidth it stays near zero."""
+"""How far below zero, as a fraction of how far a tone's evidence falls midway between
+its aliases (`phase_kernel.tone_trough_ratio`: minus its peak for the plain correlation,
+a third of it for the nonlinear vote), the evidence between two neighbouring peaks must
+swing for them to be one tone's aliases; between two sources of some bandwidth it stays
+near zero."""
 
 ALIAS_HEIGHT_RATIO = 0.8
 """The weaker of two aliases is at least this fraction of the stronger: a tone's
@@ -229,15 +231,17 @@ def _is_strongest(measurement: Measurement, peak: int) -> bool:
     return measurement.peak_scores[peak] >= max(measurement.peak_scores)
 
 
-def alias_groups(measurement: Measurement) -> list[set[int]]:
+def alias_groups(measurement: Measurement, params: Parameters) -> list[set[int]]:
     """The look's peaks (indices) grouped by the sound they are aliases of, several only.
 
     A pair spaced wider than half a tone's wavelength hears the tone at several lags, a
     period (fs / f samples) apart, all as high as the true one; they are one bearing of
     which only one can be right. Peaks next to each other in lag are aliases when they
-    are about as high and the evidence between them dips, midway, below −`ALIAS_DIP` ×
-    the weaker one (see the `ALIAS_` constants).
+    are about as high and the evidence between them dips, midway, below `ALIAS_DIP` ×
+    the weaker one × the trough of a tone's evidence as the estimator votes it with
+    `params` (see the `ALIAS_` constants).
     """
+    dip = ALIAS_DIP * tone_trough_ratio(voting_alpha(params))
     evidence = measurement.evidence
     max_integer_lag = (evidence.size - 1) // 2
     order = sorted(
@@ -254,7 +258,7 @@ def alias_groups(measurement: Measurement) -> list[set[int]]:
         between = evidence[low : high + 1]
         trough = int(between.argmin())
         midway = abs(trough - (high - low) / 2) <= ALIAS_TROUGH_OFF_MIDDLE * (high - low)
-        if midway and float(between[trough]) <= -ALIAS_DIP * weaker:
+        if midway and float(between[trough]) <= dip * weaker:
             if groups and previous in groups[-1]:
                 groups[-1].add(peak)
             else:
