@@ -24,17 +24,25 @@ from earshot.fusion.footprint import lag_table
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
-from earshot.fusion.sensor_models import detected_sectors, zone_half_width_samples, zone_residuals
+from earshot.fusion.sensor_models import (
+    detected_sectors,
+    lag_uncertainty_samples,
+    zone_half_width_samples,
+    zone_residuals,
+)
 from earshot.params import Parameters
 
 GRID = GridGeometry.spanning(-1.0, -1.0, 7.0, 7.0, 0.05)
 
 
 def reading(
-    pose: tuple[float, float, float], sources: list[tuple[float, float]], t_s: float
+    pose: tuple[float, float, float],
+    sources: list[tuple[float, float]],
+    t_s: float,
+    rate_hz: float = 48000.0,
 ) -> Measurement:
     x, y, facing = pose
-    pair = PairGeometry(0.2, facing + math.pi / 2, (x, y), 48000.0, 343.0)
+    pair = PairGeometry(0.2, facing + math.pi / 2, (x, y), rate_hz, 343.0)
     lags = tuple(pair.lag_samples_of_direction(math.atan2(sy - y, sx - x)) for sx, sy in sources)
     integer_lags = np.arange(-pair.max_integer_lag, pair.max_integer_lag + 1)
     evidence = sum(
@@ -403,13 +411,29 @@ def test_a_zone_towards_the_axis_is_a_lag_error_wide_and_wider_on_the_axis_side(
     pair = reading((0.0, 0.0, 0.0), [(3.0, 0.0)], 0.0).pair
     peak = 0.85 * pair.max_lag_samples
     half = zone_half_width_samples(pair, peak, params)
-    assert half == params.lag_uncertainty_samples  # half a sector spans less here
+    assert half == lag_uncertainty_samples(pair, params)  # half a sector spans less here
     theta = pair.angle_from_broadside_rad(peak)
     towards_axis = pair.angle_from_broadside_rad(peak + half) - theta
     towards_broadside = theta - pair.angle_from_broadside_rad(peak - half)
     # The linearised width, dθ = dlag / (k·cos θ), lies between the two sides.
-    linearised = params.lag_uncertainty_samples / (pair.max_lag_samples * math.cos(theta))
+    linearised = half / (pair.max_lag_samples * math.cos(theta))
     assert towards_axis > linearised > towards_broadside
+
+
+def test_a_lag_error_is_a_time_so_a_zone_spans_one_angle_at_every_rate() -> None:
+    # Echoes pull a lag by a time: at 16 kHz the zone is a third as many samples wide.
+    params = Parameters()
+    spans = {}
+    for rate_hz in (16000.0, 44100.0, 48000.0):
+        pair = PairGeometry(0.2, 0.0, (0.0, 0.0), rate_hz, 343.0)
+        peak = 0.9 * pair.max_lag_samples
+        half = zone_half_width_samples(pair, peak, params)
+        assert half == pytest.approx(params.lag_uncertainty_us * 1e-6 * rate_hz, rel=1e-12)
+        spans[rate_hz] = pair.angle_from_broadside_rad(peak + half) - pair.angle_from_broadside_rad(
+            peak - half
+        )
+    assert spans[16000.0] == pytest.approx(spans[48000.0], rel=1e-9)
+    assert spans[44100.0] == pytest.approx(spans[48000.0], rel=1e-9)
 
 
 def _region_at(x_m: float, y_m: float) -> Region:
@@ -426,18 +450,26 @@ def test_a_region_is_placed_where_its_bearings_cross() -> None:
     assert moved.covariance_m2 == _region_at(0, 0).covariance_m2  # only the position moves
 
 
-def test_an_echo_pulled_lag_drags_the_crossing_less_than_least_squares_would() -> None:
+@pytest.mark.parametrize("rate_hz", [16000.0, 48000.0])
+def test_an_echo_pulled_lag_drags_the_crossing_less_than_least_squares_would(
+    rate_hz: float,
+) -> None:
     params = Parameters()
     source = (3.0, 3.0)
     poses = [(0.5, 0.5), (5.5, 0.8), (0.6, 5.2), (5.4, 5.5), (3.0, 0.2), (0.2, 3.0)]
-    looks = [reading((*xy, facing(xy, source)), [source], float(i)) for i, xy in enumerate(poses)]
-    # The last look's peak is pulled 1.8 lags off (its zone still holds the region).
+    looks = [
+        reading((*xy, facing(xy, source)), [source], float(i), rate_hz)
+        for i, xy in enumerate(poses)
+    ]
+    # The last look's peak is pulled 37.5 µs off (1.8 lags at 48 kHz; its zone still
+    # holds the region): a time, whatever the rate.
+    pull_samples = 37.5e-6 * rate_hz
     pulled = dataclasses.replace(
-        looks[-1], peak_lags_samples=(looks[-1].peak_lags_samples[0] + 1.8,)
+        looks[-1], peak_lags_samples=(looks[-1].peak_lags_samples[0] + pull_samples,)
     )
     start = _region_at(3.05, 3.05)
     robust = triangulated(start, [*looks[:-1], pulled], params)
-    plain = triangulated(start, [*looks[:-1], pulled], Parameters(lag_uncertainty_samples=0.0))
+    plain = triangulated(start, [*looks[:-1], pulled], Parameters(lag_uncertainty_us=0.0))
     robust_error_m = math.dist((robust.x_m, robust.y_m), source)
     assert robust_error_m < 0.065
     assert robust_error_m < 0.85 * math.dist((plain.x_m, plain.y_m), source)

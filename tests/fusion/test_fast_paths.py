@@ -27,7 +27,11 @@ from earshot.dsp.sectors import in_focus
 from earshot.fusion.footprint import COVERED, lag_table
 from earshot.fusion.kernel import apply_pose, clip, compose_reading
 from earshot.fusion.measurement import Measurement, mean_evidence, pose_reading
-from earshot.fusion.sensor_models import centred_zone, zone_half_width_samples
+from earshot.fusion.sensor_models import (
+    centred_zone,
+    lag_uncertainty_samples,
+    zone_half_width_samples,
+)
 from earshot.params import Parameters
 
 SPECIAL = np.array([np.nan, 0.0, -0.0, np.inf, -np.inf, 1.5, -2.0, 3.0], dtype=np.float32)
@@ -419,7 +423,7 @@ def test_centred_zones_are_the_plain_runs_of_each_in_focus_peak(spacing_m: float
     k = pair.max_lag_samples
     for trial in range(400):
         params = Parameters(
-            lag_uncertainty_samples=float(rng.choice([0.0, 0.5, 1.0, 3.0])),
+            lag_uncertainty_us=float(rng.choice([0.0, 10.4, 20.8, 62.5])),
             sector_width_rad=float(rng.uniform(0.0, 0.3)),
             focus_half_angle_rad=float(rng.uniform(0.2, math.pi / 2)),
         )
@@ -431,7 +435,8 @@ def test_centred_zones_are_the_plain_runs_of_each_in_focus_peak(spacing_m: float
             lags.append(k * math.sin(params.focus_half_angle_rad) * float(rng.choice([-1, 1])))
         if trial % 4 == 1:
             centre = float(rng.choice(table.fine_lag_samples))
-            lags.append(centre + params.lag_uncertainty_samples * float(rng.choice([-1, 1])))
+            uncertainty = lag_uncertainty_samples(pair, params)
+            lags.append(centre + uncertainty * float(rng.choice([-1, 1])))
         peaks = tuple(float(lag) for lag in lags)
         evidence = np.zeros(pair.lag_count, np.float32)
         reading = Measurement("r", 0.0, pair, -20.0, evidence, 1.0, peaks, (1.0,) * len(peaks))

@@ -180,13 +180,16 @@ class Parameters(BaseModel):
         description="Readings farther from the broadside are too coarse (at 75° a lag spans 8°).",
         json_schema_extra=_unit("rad"),
     )
-    lag_uncertainty_samples: float = Field(
-        1.0,
+    lag_uncertainty_us: float = Field(
+        20.8,
         title="Lag uncertainty",
         ge=0.0,
-        le=10.0,
-        description="Lag error of a reading in echoes: centred zones widen to its angle.",
-        json_schema_extra=_unit("samples"),
+        le=200.0,
+        description=(
+            "Lag error of a reading in echoes, a time (20.8 µs: a sample at 48 kHz, three at"
+            " 16 kHz): centred zones widen to its angle."
+        ),
+        json_schema_extra=_unit("µs"),
     )
     ego_poses_min: int = Field(
         3,

@@ -63,7 +63,7 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
       'sensor_model',
       'sector_width_rad',
       'focus_half_angle_rad',
-      'lag_uncertainty_samples',
+      'lag_uncertainty_us',
       'reliable_range_m',
       'delta',
       'value_min',

@@ -280,14 +280,14 @@ def crossing(residuals: dict[Bearing, float], bearings: set[Bearing]) -> float:
 
 
 def triangulated(region: Region, looks: list[Measurement], params: Parameters) -> Region:
-    """The region placed where the bearings that hold it cross best, in lag samples.
+    """The region placed where the bearings that hold it cross best, in lag time.
 
     The region's centroid is the middle of where its zones overlap, which a zone wider on
     one side (towards a pair's axis) or a few grazing bearings pull aside. Each look whose
     zone holds the centroid gives its nearest peak's lag; the place whose lags differ
     least from them is the maximum-likelihood position under lag errors that are alike
-    in samples at every angle (a soft-L1 loss of scale `lag_uncertainty_samples` keeps an
-    echo-pulled lag from dragging it). With fewer than `hits_min` such looks, or a place
+    in time at every angle and rate (a soft-L1 loss of scale `lag_uncertainty_us` keeps
+    an echo-pulled lag from dragging it). With fewer than `hits_min` such looks, or a place
     farther than `merge_radius_m` from the centroid (another victim's), the centroid stays.
     """
     bearings = []
@@ -299,18 +299,22 @@ def triangulated(region: Region, looks: list[Measurement], params: Parameters) -
     if len(bearings) < max(params.hits_min, 2):
         return region
 
-    def lag_errors(point: npt.NDArray[np.float64]) -> list[float]:
+    def lag_errors_us(point: npt.NDArray[np.float64]) -> list[float]:
         return [
-            pair.lag_samples_of_direction(
-                math.atan2(point[1] - pair.center_m[1], point[0] - pair.center_m[0])
+            (
+                pair.lag_samples_of_direction(
+                    math.atan2(point[1] - pair.center_m[1], point[0] - pair.center_m[0])
+                )
+                - lag
             )
-            - lag
+            * 1e6
+            / pair.sample_rate_hz
             for pair, lag in bearings
         ]
 
-    uncertainty = params.lag_uncertainty_samples
+    uncertainty = params.lag_uncertainty_us
     solution = scipy.optimize.least_squares(
-        lag_errors,
+        lag_errors_us,
         np.array([region.x_m, region.y_m]),
         loss="soft_l1" if uncertainty > 0 else "linear",
         f_scale=uncertainty or 1.0,

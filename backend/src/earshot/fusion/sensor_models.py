@@ -115,9 +115,9 @@ def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) 
     zone of a reading off by a fraction of a lag; centring the zone on the estimate
     keeps the source at its middle whenever the estimate is right. The zone holds the
     directions whose lag lies within `zone_half_width_samples` of the peak's: a lag's
-    error (`lag_uncertainty_samples`, from echoes) is the same in samples at every
-    angle, so towards the pair's axis, where one lag spans many degrees, the zone
-    widens, and widens more on the axis's side, as the lag-to-angle map does. Each
+    error (`lag_uncertainty_us`, from echoes) is the same in time at every angle, so
+    towards the pair's axis, where one lag spans many degrees, the zone widens, and
+    widens more on the axis's side, as the lag-to-angle map does. Each
     peak's zone is one run of table entries (see `LagTable.entries_within`), all of
     them found in one compiled call (`centred_runs`).
     """
@@ -126,7 +126,7 @@ def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) 
         table.fine_lag_samples,
         table.geometry.max_lag_samples,
         params.focus_half_angle_rad,
-        params.lag_uncertainty_samples,
+        lag_uncertainty_samples(table.geometry, params),
         params.sector_width_rad,
     )
 
@@ -159,6 +159,16 @@ def centred_runs(
     return runs[:found]
 
 
+def lag_uncertainty_samples(geometry: PairGeometry, params: Parameters) -> float:
+    """`lag_uncertainty_us` in the pair's lag samples.
+
+    Echoes pull a peak by a time (the band's main lobe is one), not by a count of
+    samples: a pair sampled at 16 kHz is as sure of its lag as one at 48 kHz, in a third
+    as many samples.
+    """
+    return params.lag_uncertainty_us * 1e-6 * geometry.sample_rate_hz
+
+
 def zone_half_width_samples(
     geometry: PairGeometry, lag_samples: float, params: Parameters
 ) -> float:
@@ -170,7 +180,7 @@ def zone_half_width_samples(
     """
     theta = geometry.angle_from_broadside_rad(lag_samples)
     half_sector = geometry.max_lag_samples * math.cos(theta) * params.sector_width_rad / 2
-    return max(params.lag_uncertainty_samples, half_sector)
+    return max(lag_uncertainty_samples(geometry, params), half_sector)
 
 
 def zone_residuals(
