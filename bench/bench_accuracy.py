@@ -16,7 +16,11 @@ With ``--seed-offset N`` every scenario is simulated with its seed plus N (cache
 apart, written to accuracy-seed+N.json): the same rooms, sources and routes with other
 signals and noise. With ``--held-out K`` the suite is also drawn K more times (seeds
 plus N + 1000, N + 2000, ...), and the table pooled over those draws is printed after
-the suite's own: the held-out check that a change does not fit the suite's draws.
+the suite's own: the held-out check that a change does not fit the suite's draws. With
+``--sample-rate HZ`` every scenario is recorded at that rate instead of its own (cached
+and written apart, accuracy-<HZ>hz.json): robots' recorders run at 16 or 44.1 kHz as
+often as at 48 kHz, and what the estimator and the map count in samples must not
+depend on it.
 """
 
 from __future__ import annotations
@@ -88,6 +92,13 @@ def main() -> None:
         "--held-out", type=int, default=0, help="also score this many other draws, pooled"
     )
     parser.add_argument(
+        "--sample-rate",
+        type=int,
+        default=None,
+        metavar="HZ",
+        help="record every scenario at this rate instead of its own",
+    )
+    parser.add_argument(
         "--set",
         dest="settings",
         action="append",
@@ -106,13 +117,16 @@ def main() -> None:
         parser.error(f"--models takes names from {', '.join(MODELS)}; got {args.models!r}")
     if args.held_out < 0:
         parser.error(f"--held-out takes a count of draws, 0 or more; got {args.held_out}")
+    if args.sample_rate is not None and not 8000 <= args.sample_rate <= 192000:
+        parser.error(f"--sample-rate takes 8000 to 192000 Hz; got {args.sample_rate}")
+    rate = args.sample_rate
     console = Console(width=140)
     scenarios = suite(args.quick)
     started = time.perf_counter()
     offsets = [args.seed_offset + HELD_OUT_STEP * draw for draw in range(args.held_out + 1)]
     with ProcessPoolExecutor(WORKERS) as pool:
         jobs = [
-            (path, args.out / f"scenarios{_suffix(offset)}", offset)
+            (path, args.out / f"scenarios{_suffix(offset, rate)}", offset, rate)
             for offset in offsets
             for path in scenarios
         ]
@@ -123,7 +137,7 @@ def main() -> None:
         )
         scored = [
             (bundle, model, offset, tuple(args.settings))
-            for bundle, (_, _, offset) in zip(bundles, jobs, strict=True)
+            for bundle, (_, _, offset, _) in zip(bundles, jobs, strict=True)
             for model in models
         ]
         scores = list(pool.map(score, *zip(*scored, strict=True)))
@@ -136,6 +150,7 @@ def main() -> None:
         "models": models,
         "quick": args.quick,
         "seed_offset": args.seed_offset,
+        "sample_rate_hz": rate,
         "settings": args.settings,
         "table": table,
         "scenarios": [asdict(entry) for entry in own],
@@ -150,13 +165,14 @@ def main() -> None:
             "scenarios": [asdict(entry) for entry in held_out],
         }
     args.out.mkdir(parents=True, exist_ok=True)
-    written = args.out / f"accuracy{_suffix(args.seed_offset)}.json"
+    written = args.out / f"accuracy{_suffix(args.seed_offset, rate)}.json"
     written.write_text(json.dumps(document, indent=2) + "\n")
     console.print(f"wrote {written} ({time.perf_counter() - started:.0f} s)")
 
 
-def _suffix(seed_offset: int) -> str:
-    return f"-seed+{seed_offset}" if seed_offset else ""
+def _suffix(seed_offset: int, sample_rate_hz: int | None = None) -> str:
+    rate = f"-{sample_rate_hz}hz" if sample_rate_hz is not None else ""
+    return (f"-seed+{seed_offset}" if seed_offset else "") + rate
 
 
 def suite(quick: bool) -> list[Path]:
@@ -173,15 +189,22 @@ def suite(quick: bool) -> list[Path]:
     return sorted(path for _, path in chosen.values())
 
 
-def cached_bundle(path: Path, cache: Path, seed_offset: int = 0) -> Path:
+def cached_bundle(
+    path: Path, cache: Path, seed_offset: int = 0, sample_rate_hz: int | None = None
+) -> Path:
     """Simulate a scenario into cache/<name>/ unless the bundle there has the same key.
 
-    With a `seed_offset`, the scenario is simulated with its seed plus the offset.
+    With a `seed_offset`, the scenario is simulated with its seed plus the offset; with
+    a `sample_rate_hz`, recorded at that rate.
     """
     scenario = load_scenario(path)
     if seed_offset:
         scenario = scenario.model_copy(update={"seed": scenario.seed + seed_offset})
+    if sample_rate_hz is not None:
+        scenario = scenario.model_copy(update={"sample_rate_hz": sample_rate_hz})
     key = f"{scenario_key(path)}+{seed_offset}" if seed_offset else scenario_key(path)
+    if sample_rate_hz is not None:
+        key += f"@{sample_rate_hz}"
     directory = cache / scenario.name
     key_file = directory / KEY_FILE
     if key_file.is_file() and key_file.read_text().strip() == key:
