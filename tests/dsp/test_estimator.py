@@ -7,6 +7,7 @@ import scipy.signal
 from earshot.audio.block import Block
 from earshot.dsp.estimator import DelayEstimator
 from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.peaks import evidence_peaks
 from earshot.params import Parameters
 from earshot.sim.freefield import fractional_delay
 
@@ -63,6 +64,26 @@ def test_upsampling_removes_the_bias_of_a_plain_parabolic_fit() -> None:
         )
     assert errors[1] > 0.03
     assert errors[16] < 0.005
+
+
+@pytest.mark.parametrize("lag", [8.7, -8.7, 9.2])
+def test_evidence_reaches_past_the_largest_delay_so_a_peak_near_the_axis_is_placed(
+    lag: float,
+) -> None:
+    # At 16 kHz a 20 cm pair's largest delay is 9.33 lags: evidence that ended at the
+    # lag it rounds to (9) left a source at 8.7 on its last sample, unplaced (9.0); a
+    # parabola through integer lags of the narrow lobe at this rate is off by up to 0.15.
+    pair = PairGeometry.from_mics(((0.0, 0.10), (0.0, -0.10)), 16000.0, 343.0)
+    assert pair.max_integer_lag == 10
+    assert pair.lag_count == 21
+    source = np.random.default_rng(4).standard_normal(8000)
+    channels = np.stack([source, fractional_delay(source, lag)])
+    block = Block((0.05 * channels).astype(np.float32), 16000.0, 0.0)
+    observation = DelayEstimator(pair, Parameters()).observe(block)[0]
+    assert observation.evidence.shape == (21,)
+    deviation = observation.noise_deviation
+    peaks = evidence_peaks(observation.evidence, deviation, pair.max_lag_samples, 4.0, 1, 0.5)
+    assert peaks[0][0] == pytest.approx(min(lag, pair.max_lag_samples), abs=0.18)
 
 
 def test_search_is_capped_at_the_physical_range() -> None:

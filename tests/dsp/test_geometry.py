@@ -6,7 +6,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from earshot.angles import wrap_angle_rad
-from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.geometry import PairGeometry, integer_lag_reach
 
 PAIR_20CM = ((0.0, 0.10), (0.0, -0.10))
 
@@ -23,6 +23,16 @@ def test_paper_k_and_57_lags_for_20_cm_at_48_khz() -> None:
 
 def test_10_cm_pair_distinguishes_29_lags() -> None:
     assert geometry(0.1).lag_count == 29
+
+
+def test_the_evidence_reaches_the_largest_delay() -> None:
+    # 9.33 lags at 16 kHz: the lag it rounds to (9) falls short of it, 10 reaches it.
+    assert geometry(rate_hz=16000.0).max_integer_lag == 10
+    assert geometry(rate_hz=16000.0).max_rounded_lag == 9  # its last native sector
+    assert geometry(rate_hz=44100.0).max_integer_lag == 26  # k = 25.7
+    assert integer_lag_reach(28.0) == 28
+    assert integer_lag_reach(28.0 + 1e-12) == 28  # a rounding error above an integer
+    assert integer_lag_reach(27.2) == 28
 
 
 def test_broadside_of_left_right_pair_is_forward() -> None:

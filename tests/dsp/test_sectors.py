@@ -10,8 +10,8 @@ from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import SectorMap, in_focus
 
 
-def geometry(spacing_m: float = 0.2) -> PairGeometry:
-    return PairGeometry.from_mics(((0.0, spacing_m / 2), (0.0, -spacing_m / 2)), 48000.0, 343.0)
+def geometry(spacing_m: float = 0.2, rate_hz: float = 48000.0) -> PairGeometry:
+    return PairGeometry.from_mics(((0.0, spacing_m / 2), (0.0, -spacing_m / 2)), rate_hz, 343.0)
 
 
 def test_native_sectors_one_per_lag_with_boundaries_at_half_lags() -> None:
@@ -60,12 +60,18 @@ def test_focus_area() -> None:
     assert not in_focus(math.radians(-61.0), math.radians(60.0))
 
 
-@given(st.floats(-40.0, 40.0), st.sampled_from([0.0, 0.05, 0.13, 0.3]))
-def test_every_lag_maps_to_the_sector_holding_its_angle(lag: float, width_rad: float) -> None:
-    g = geometry()
+@given(
+    st.floats(-40.0, 40.0),
+    st.sampled_from([0.0, 0.05, 0.13, 0.3]),
+    st.sampled_from([48000.0, 16000.0]),  # k = 28.0 and 9.33: the evidence reaches 10
+)
+def test_every_lag_maps_to_the_sector_holding_its_angle(
+    lag: float, width_rad: float, rate_hz: float
+) -> None:
+    g = geometry(rate_hz=rate_hz)
     sectors = SectorMap(g, width_rad)
     sector = sectors.sector_of_lag(lag)
-    nearest = max(-g.max_integer_lag, min(g.max_integer_lag, round(lag)))
+    nearest = max(-g.max_rounded_lag, min(g.max_rounded_lag, round(lag)))
     assert sector.first_lag <= nearest <= sector.last_lag
     theta = g.angle_from_broadside_rad(nearest)
     assert sector.low_rad - 1e-12 <= theta <= sector.high_rad + 1e-12

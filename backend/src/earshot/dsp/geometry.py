@@ -70,12 +70,17 @@ class PairGeometry:
 
     @property
     def max_integer_lag(self) -> int:
-        """The largest integer lag that a real delay can round to."""
+        """L of the integer lags -L … L the evidence is given at (`integer_lag_reach` of k)."""
+        return integer_lag_reach(self.max_lag_samples)
+
+    @property
+    def max_rounded_lag(self) -> int:
+        """The largest integer lag a real delay rounds to: the last native sector's."""
         return round(self.max_lag_samples)
 
     @property
     def lag_count(self) -> int:
-        """How many integer lags (and so native sectors) the pair distinguishes."""
+        """How many integer lags the evidence holds: 2L + 1."""
         return 2 * self.max_integer_lag + 1
 
     @property
@@ -106,6 +111,18 @@ class PairGeometry:
     def lag_samples_of_direction(self, direction_rad: float) -> float:
         """The lag a far-field source in this robot-frame direction produces."""
         return self.max_lag_samples * math.cos(direction_rad - self.axis_rad)
+
+
+def integer_lag_reach(max_lag_samples: float) -> int:
+    """The smallest integer lag L at or beyond the largest real delay k.
+
+    The evidence is given at the integer lags -L … L: a peak between the last two
+    samples that k allows is placed by a sample beyond it. (The integer k rounds to fell
+    short of k at 16 kHz, 9 of a 20 cm pair's 9.33, and a source 65° to 75° from the
+    broadside sat on the evidence's last sample, unplaced.) A k a rounding error above
+    an integer reaches that integer.
+    """
+    return math.ceil(max_lag_samples - 1e-9)
 
 
 def _wrapped(angle_rad: float) -> float:

@@ -23,6 +23,7 @@ import numpy.typing as npt
 
 from earshot.compiled import compiled
 from earshot.dsp.gcc import correlation, steering
+from earshot.dsp.geometry import integer_lag_reach
 from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray
 from earshot.params import Parameters
 
@@ -59,7 +60,7 @@ class PeakFinder:
         self.omega_rad = omega_rad
         self.sample_rate_hz = sample_rate_hz
         self.max_lag_samples = max_lag_samples
-        max_integer_lag = round(max_lag_samples)
+        max_integer_lag = integer_lag_reach(max_lag_samples)
         self.lags = np.arange(-max_integer_lag, max_integer_lag + 1, dtype=np.float64)
         self.integer_steering = steering(omega_rad, self.lags)
         self.upsampling = upsampling

@@ -60,10 +60,10 @@ class SectorMap:
     def __init__(self, geometry: PairGeometry, width_rad: float = 0.0) -> None:
         """Divide the half circle in front of the pair into sectors about `width_rad` wide.
 
-        `width_rad = 0` keeps the native sectors, one per integer lag.
+        `width_rad = 0` keeps the native sectors, one per integer lag a real delay rounds to.
         """
         self.geometry = geometry
-        max_lag = geometry.max_integer_lag
+        max_lag = geometry.max_rounded_lag
         lags = np.arange(-max_lag, max_lag + 1)
         centers = np.arcsin(geometry.sine_of_lag(lags.astype(np.float64)))
         if width_rad > 0.0:
@@ -91,7 +91,7 @@ class SectorMap:
 
     def sector_of_lags(self, lag_samples: FloatArray) -> IntArray:
         """Sector index of each (fractional) lag, by its nearest integer lag."""
-        max_lag = self.geometry.max_integer_lag
+        max_lag = self.geometry.max_rounded_lag
         nearest = np.clip(np.rint(lag_samples).astype(np.int64), -max_lag, max_lag)
         return self._sector_of_integer_lag[nearest + max_lag]
 

@@ -68,8 +68,9 @@ class PoseEvidence:
         self._taken: list[Measurement] = []
         self._rows = 0
         """How many of `_taken` the arrays hold."""
-        self._place = np.zeros((0, 4))
-        """Per row: the pair's centre x and y, its axis, its maximum lag K (samples)."""
+        self._place = np.zeros((0, 5))
+        """Per row: the pair's centre x and y, its axis, its maximum lag K (samples), and
+        the L of the integer lags -L … L its evidence is given at."""
         self._evidence = np.zeros((0, 1))
         """Per row: the evidence at lags -K … K, then zeros to the widest row's width."""
         self._peaks = np.zeros((0, 1, 2))
@@ -113,9 +114,12 @@ def _rows(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """The arrays' rows (see `PoseEvidence`) of these readings."""
     place = np.array(
-        [(*r.pair.center_m, r.pair.axis_rad, r.pair.max_lag_samples) for r in readings],
+        [
+            (*r.pair.center_m, r.pair.axis_rad, r.pair.max_lag_samples, r.pair.max_integer_lag)
+            for r in readings
+        ],
         dtype=np.float64,
-    ).reshape(-1, 4)
+    ).reshape(-1, 5)
     width = max((r.evidence.size for r in readings), default=1)
     evidence = np.zeros((len(readings), width))
     most_peaks = max((len(r.peak_lags_samples) for r in readings), default=1)
@@ -162,11 +166,10 @@ def _heard(
     """How many of the rows heard the place (x, y), and how many cover it."""
     # Most poses of a long mission lie beyond D of any one place: the rest is theirs only.
     near = np.flatnonzero(np.hypot(x_m - place[:, 0], y_m - place[:, 1]) <= params.reliable_range_m)
-    cx, cy, axis, k = place[near].T
+    cx, cy, axis, k, max_integer_lag = place[near].T
     lag = k * np.cos(np.arctan2(y_m - cy, x_m - cx) - axis)
     covering = np.abs(lag) <= k * math.sin(params.focus_half_angle_rad)
     # The evidence at the place's lag, interpolated between the integer lags around it.
-    max_integer_lag = np.round(k)
     position = np.clip(lag + max_integer_lag, 0.0, 2.0 * max_integer_lag)
     below = np.minimum(np.floor(position), np.maximum(2.0 * max_integer_lag - 1.0, 0.0))
     fraction = position - below

@@ -23,7 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from earshot.compiled import compiled
-from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.geometry import PairGeometry, integer_lag_reach
 from earshot.dsp.sectors import SectorMap
 from earshot.fusion.grid import GridGeometry, Rect
 
@@ -254,7 +254,7 @@ def _entry_of_turn(max_lag_samples: float) -> EntryArray:
 def _fine_bin_of_turn(max_lag_samples: float) -> IntArray:
     """Fine lag bin of the direction `d` steps from the axis, for d in [0, 2·AXIS_STEPS)."""
     lag = max_lag_samples * np.cos(np.arange(2 * AXIS_STEPS) * AXIS_STEP_RAD)
-    max_integer_lag = round(max_lag_samples)
+    max_integer_lag = integer_lag_reach(max_lag_samples)
     fine = np.floor((lag + max_integer_lag + 0.5) * FINE_BINS_PER_LAG).astype(np.int32)
     bins: IntArray = np.clip(fine, 0, (2 * max_integer_lag + 1) * FINE_BINS_PER_LAG - 1)
     return bins
