@@ -5,6 +5,7 @@ import io
 import json
 import math
 import os
+import shutil
 import stat
 import subprocess
 import tarfile
@@ -16,6 +17,8 @@ from typing import Any
 
 import httpx
 import pytest
+import scipy.signal
+import soundfile
 from station_harness import EARSHOT, SOURCE_M, Station, running_station
 
 MIB = 1024 * 1024
@@ -87,6 +90,23 @@ def test_import_zip_replays_into_a_new_session(
     assert near_source(victims_of(client, session_id))
     archived = station.db.parent / "archive" / str(session_id)
     assert sorted(p.name for p in archived.iterdir()) == [f"r1_00{i}.wav" for i in range(4)]
+
+
+def test_a_bundle_recorded_at_16_khz_replays_to_its_source(
+    client: httpx.Client, example_bundle: Path, tmp_path: Path
+) -> None:
+    # Its observations count lags at 48 kHz (`lag_rate_hz`): the station takes them so.
+    for path in example_bundle.iterdir():
+        if path.suffix == ".wav":
+            samples, rate_hz = soundfile.read(path, dtype="float64")
+            assert rate_hz == 48000
+            slower = scipy.signal.resample_poly(samples, 1, 3, axis=0)
+            soundfile.write(tmp_path / path.name, slower, 16000, subtype="PCM_16")
+        else:
+            shutil.copyfile(path, tmp_path / path.name)
+    answer = upload(client, zipped(tmp_path))
+    assert answer.status_code == 201, answer.text
+    assert near_source(victims_of(client, answer.json()["id"]))
 
 
 def test_import_tar_gz_with_a_wrapping_folder(client: httpx.Client, example_bundle: Path) -> None:

@@ -6,7 +6,7 @@ from collections.abc import Iterator
 from typing import Any
 
 from earshot.audio.bundle import Bundle, Recording, RobotRecordings
-from earshot.dsp.estimator import DelayEstimator, Observation
+from earshot.dsp.estimator import DelayEstimator, Observation, lag_rate_hz
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import SectorMap, in_focus
 from earshot.params import Parameters
@@ -18,9 +18,13 @@ WINDOWS_PER_READ = 32
 def recording_estimator(
     robot: RobotRecordings, recording: Recording, speed_of_sound_m_s: float, params: Parameters
 ) -> DelayEstimator:
-    """The delay estimator for one robot's pair at one recording's sample rate."""
-    geometry = PairGeometry.from_mics(robot.mics_m, recording.sample_rate_hz, speed_of_sound_m_s)
-    return DelayEstimator(geometry, params)
+    """The delay estimator for one robot's pair, for one recording's audio.
+
+    Its lags are counted at `lag_rate_hz` of the recording's rate.
+    """
+    rate = recording.sample_rate_hz
+    geometry = PairGeometry.from_mics(robot.mics_m, lag_rate_hz(rate), speed_of_sound_m_s)
+    return DelayEstimator(geometry, params, rate)
 
 
 def bearing_records(

@@ -643,12 +643,15 @@ export interface components {
         };
         /**
          * ObservationBatch
-         * @description A batch of a robot's observations, with the pair's sample rate and speed of sound.
+         * @description A batch of a robot's observations, with the rate their lags count at and c.
          */
         ObservationBatch: {
             /** Observations */
             observations: components["schemas"]["ObservationIn"][];
-            /** Sample Rate Hz */
+            /**
+             * Sample Rate Hz
+             * @description The rate the observations' lags are counted at: Earshot's estimator counts them at 48 kHz at least, whatever the audio's rate (`lag_rate_hz`).
+             */
             sample_rate_hz: number;
             /**
              * Seq

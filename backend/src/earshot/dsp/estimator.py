@@ -45,14 +45,43 @@ class Observation:
     peaks: tuple[Peak, ...]
 
 
+LAG_RATE_MIN_HZ = 48000.0
+"""Lags are counted at this rate at least, whatever rate the audio was recorded at."""
+
+
+def lag_rate_hz(audio_rate_hz: float) -> float:
+    """The rate a recording's lags are counted at: its own, or `LAG_RATE_MIN_HZ` if higher.
+
+    A 300 Hz–5 kHz band holds the same information recorded at 16 kHz as at 48 kHz, and
+    the correlation is a sum over the band's bins, given at any lag: counted in 16 kHz
+    samples, its peaks were placed between samples three times as far apart (by a
+    parabola the per-bin vote's sharp peak biases), and a source's bearing came out
+    coarser than the recording holds.
+    """
+    return max(float(audio_rate_hz), LAG_RATE_MIN_HZ)
+
+
 class DelayEstimator:
     """GCC delay estimation for one microphone pair at one sample rate."""
 
-    def __init__(self, geometry: PairGeometry, params: Parameters) -> None:
-        """Prepare frame layout and peak search for this pair and these parameters."""
+    def __init__(
+        self, geometry: PairGeometry, params: Parameters, audio_rate_hz: float | None = None
+    ) -> None:
+        """Prepare frame layout and peak search for this pair and these parameters.
+
+        The audio comes at `audio_rate_hz` (by default the pair's rate); lags, the
+        evidence's and the peaks', are counted at the pair's `sample_rate_hz`, which may
+        be higher (see `lag_rate_hz`).
+        """
         self.geometry = geometry
         self.params = params
-        self.layout = FrameLayout.for_rate(geometry.sample_rate_hz, params)
+        self.audio_rate_hz = geometry.sample_rate_hz if audio_rate_hz is None else audio_rate_hz
+        if not 0.0 < self.audio_rate_hz <= geometry.sample_rate_hz:
+            raise ValueError(
+                f"audio at {self.audio_rate_hz:g} Hz for lags counted at "
+                f"{geometry.sample_rate_hz:g} Hz: the audio's rate is positive and not higher"
+            )
+        self.layout = FrameLayout.for_rate(self.audio_rate_hz, params)
         omega_rad = 2.0 * math.pi * self.layout.band_frequencies_hz / geometry.sample_rate_hz
         self.peak_finder = PeakFinder(
             omega_rad,
@@ -199,8 +228,8 @@ class DelayEstimator:
     def _check(self, block: Block) -> None:
         if block.channels != 2:
             raise ValueError(f"a microphone pair needs 2 channels, the block has {block.channels}")
-        if block.sample_rate_hz != self.geometry.sample_rate_hz:
+        if block.sample_rate_hz != self.audio_rate_hz:
             raise ValueError(
                 f"block at {block.sample_rate_hz:g} Hz, estimator built for "
-                f"{self.geometry.sample_rate_hz:g} Hz"
+                f"{self.audio_rate_hz:g} Hz"
             )

@@ -310,7 +310,7 @@ def _robot_replay(bundle: Bundle, index: int, params: Parameters) -> _RobotRepla
                 observations += estimator.observe(block)
         except (OSError, RuntimeError, soundfile.LibsndfileError) as error:
             raise InvalidError(f"{recording.name}: {error}") from None
-        rate = float(recording.sample_rate_hz)
+        rate = estimator.geometry.sample_rate_hz  # the rate its lags are counted at
         for start in range(0, len(observations), OBSERVATIONS_PER_BATCH):
             batches.append((rate, observations[start : start + OBSERVATIONS_PER_BATCH]))
     return _RobotReplay(robot.id, robot.mics_m, robot.poses, batches)

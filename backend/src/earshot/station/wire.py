@@ -168,10 +168,17 @@ class ObservationIn(_Body):
 
 
 class ObservationBatch(_Body):
-    """A batch of a robot's observations, with the pair's sample rate and speed of sound."""
+    """A batch of a robot's observations, with the rate their lags count at and c."""
 
     seq: BatchSeq
-    sample_rate_hz: Finite = Field(gt=0.0, le=1_000_000.0)
+    sample_rate_hz: Finite = Field(
+        gt=0.0,
+        le=1_000_000.0,
+        description=(
+            "The rate the observations' lags are counted at: Earshot's estimator counts"
+            " them at 48 kHz at least, whatever the audio's rate (`lag_rate_hz`)."
+        ),
+    )
     speed_of_sound_m_s: Finite = Field(343.0, gt=0.0, le=2000.0)
     observations: list[ObservationIn] = Field(min_length=1)
 
