@@ -19,6 +19,7 @@ TIERS = {
     "spacing",
     "ego-noise",
     "similar-headings",
+    "sample-rate",
 }
 
 MINIMAL = """\
@@ -63,6 +64,7 @@ def test_the_suite_covers_what_it_must(suite: list[Scenario]) -> None:
     assert max(reverberation_s) >= 0.8
     assert all(0.3 <= rt60_s <= 0.8 for rt60_s in reverberation_s)
     assert {len(s.sources) for s in suite} >= {2, 3, 4}
+    assert {16000, 44100, 48000} <= {s.sample_rate_hz for s in suite}
     assert any(robot.ego_noise is not None for s in suite for robot in s.robots)
     assert any(leg.drive is not None for s in suite for robot in s.robots for leg in robot.route)
 
