@@ -1,15 +1,18 @@
 import dataclasses
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from earshot.audio.bundle import open_bundle
 from earshot.dsp.gcc import steering
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import evidence_peaks
 from earshot.dsp.phase_kernel import nonlinear_correlation
 from earshot.dsp.spectra import FrameLayout
 from earshot.fusion.candidates import (
+    CANDIDATE_PARAMETERS,
     CandidateTracker,
     HearingIndex,
     Region,
@@ -18,6 +21,7 @@ from earshot.fusion.candidates import (
     explain_away,
     find_regions,
     hearing,
+    same_map,
     triangulated,
 )
 from earshot.fusion.footprint import lag_table
@@ -31,6 +35,7 @@ from earshot.fusion.sensor_models import (
     zone_residuals,
 )
 from earshot.params import Parameters
+from earshot.replay import bundle_measurements, mission_grid
 
 GRID = GridGeometry.spanning(-1.0, -1.0, 7.0, 7.0, 0.05)
 
@@ -569,3 +574,56 @@ def test_the_hearing_index_asked_between_additions_grows_as_the_reference() -> N
             got = index.hearing(x_m, y_m)
             expected = _reference_hearing(log[:end], x_m, y_m, params)
             assert (got.observations, got.robots, got.first_heard_s, got.last_heard_s) == expected
+
+
+CANDIDATE_CHANGES: dict[str, object] = {
+    "candidate_confidence_min": 0.9,
+    "touch_min": 5,
+    "hits_min": 3,
+    "require_triangulation": not Parameters().require_triangulation,
+    "candidate_area_min_m2": 0.3,
+    "merge_radius_m": 1.5,
+    "corroboration_share_min": 0.4,
+    "candidate_position": "centroid",
+}
+
+
+def bearings_of(looks: list[Measurement]) -> list[tuple[object, ...]]:
+    return [(m.robot, m.t_s, m.pair, m.peak_lags_samples, m.peak_scores) for m in looks]
+
+
+def test_candidate_parameters_change_no_cell_look_or_pose_reading(
+    example_bundle: Path,
+) -> None:
+    # What lets the station re-find candidates on the live map when only these change.
+    assert set(CANDIDATE_CHANGES) == CANDIDATE_PARAMETERS
+    defaults = Parameters()
+    bundle = open_bundle(example_bundle)
+    measurements, _ = bundle_measurements(bundle, defaults)
+    grid = mission_grid(measurements, defaults, bundle.ladar_map)
+    base = Fusion(grid, defaults)
+    base.add_all(measurements)
+    places = [(x, y) for x in np.linspace(1.0, 8.0, 8) for y in np.linspace(1.0, 7.0, 7)]
+    for name, value in CANDIDATE_CHANGES.items():
+        changed = defaults.model_copy(update={name: value})
+        assert same_map(defaults, changed), name
+        fusion = Fusion(grid, changed)
+        fusion.add_all(measurements)
+        for plane in ("value", "touches", "sector_id", "triangulated", "hits"):
+            assert np.array_equal(getattr(fusion.layers, plane), getattr(base.layers, plane))
+        assert bearings_of(fusion.source_looks()) == bearings_of(base.source_looks()), name
+        assert [fusion.corroboration(*p) for p in places] == [
+            base.corroboration(*p) for p in places
+        ]
+
+
+def test_any_other_parameter_is_another_map() -> None:
+    defaults = Parameters()
+    for name, value in {
+        "hit_probability": 0.8,
+        "lag_uncertainty_us": 30.0,
+        "sensor_model": "paper",
+        "reliable_range_m": 4.0,
+        "ego_lag_tolerance_samples": 2.0,
+    }.items():
+        assert not same_map(defaults, defaults.model_copy(update={name: value})), name

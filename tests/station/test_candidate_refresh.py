@@ -19,9 +19,11 @@ import numpy as np
 import pytest
 from station_harness import SOURCE_M, RecordedRobot
 
+from earshot.audio.bundle import open_bundle
 from earshot.fusion.candidates import find_regions
 from earshot.params import Parameters
 from earshot.poses import PoseTable
+from earshot.replay import replay
 from earshot.station.ladar import read_upload
 from earshot.station.live import LiveSession
 from earshot.station.settings import StationSettings
@@ -168,3 +170,35 @@ def test_candidates_found_before_a_refuse_are_dropped(
     assert live.victims() == []
     published = service.store.published_candidates(live.id)
     assert [(p.victim_id, p.listed) for p in published] == [(victim.id, False)]
+
+
+def test_a_candidate_threshold_keeps_the_map_and_finds_its_candidates_again(
+    session: tuple[StationService, LiveSession],
+    example_robot: RecordedRobot,
+    example_bundle: Path,
+) -> None:
+    _, live = session
+    for ingest in batches(live, example_robot):
+        ingest()
+    (victim,) = live.victims()
+    maps = live.info().fusion.maps_fused
+    # Four poses cannot pass a five-pose touch filter: no victim, on the same map.
+    live.change_parameters(Parameters(touch_min=5), "alice")
+    wait_fused(live)
+    assert live.victims() == []
+    assert live.info().fusion.maps_fused == maps
+    # The candidates of the kept map are the ones a replay with these parameters finds.
+    tuned = Parameters(candidate_position="centroid", corroboration_share_min=0.5)
+    live.change_parameters(tuned, "alice")
+    wait_fused(live)
+    (again,) = live.victims()
+    (expected,) = replay(open_bundle(example_bundle), tuned).candidates
+    assert (again.x_m, again.y_m) == (round(expected.region.x_m, 4), round(expected.region.y_m, 4))
+    assert (again.x_m, again.y_m) != (victim.x_m, victim.y_m)  # placed by the centroid now
+    assert live.info().fusion.maps_fused == maps
+    # A parameter the cells depend on fuses the whole log again.
+    live.change_parameters(tuned.model_copy(update={"hit_probability": 0.75}), "alice")
+    wait_fused(live)
+    assert live.info().fusion.maps_fused == maps + 1
+    (victim,) = live.victims()
+    assert math.hypot(victim.x_m - SOURCE_M[0], victim.y_m - SOURCE_M[1]) <= 0.3

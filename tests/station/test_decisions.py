@@ -94,8 +94,10 @@ def test_a_confirmed_victim_survives_refuses_and_a_killed_station(
     with station.client() as client:
         assert victims(client, session) == before_victims
         after_session = client.get(f"/api/sessions/{session}").json()
+        assert after_session["fusion"]["maps_fused"] == 1  # the restart fused the log once
         for state in (before_session["fusion"], after_session["fusion"]):
             del state["parameters_generation"], state["fused_generation"]  # counted per process
+            del state["maps_fused"]
         assert after_session == before_session
         after_params = client.get(f"/api/sessions/{session}/params").json()
         assert {**after_params, "generation": 0} == {**before_params, "generation": 0}

@@ -551,6 +551,11 @@ export interface components {
              */
             fused_generation: number;
             /**
+             * Maps Fused
+             * @description Maps fused from the whole log since the station started: the first, then one per re-fuse (a change of candidate parameters alone finds candidates on the same map).
+             */
+            maps_fused: number;
+            /**
              * Measurements
              * @description Measurements in the session's log.
              */

@@ -67,6 +67,11 @@ export interface components {
              * @description The generation the map shows.
              */
             fused_generation: number;
+            /**
+             * Maps Fused
+             * @description Maps fused from the whole log since the station started: the first, then one per re-fuse (a change of candidate parameters alone finds candidates on the same map).
+             */
+            maps_fused: number;
             /** Poses Fused */
             poses_fused: number;
             /** Readings Fused */

@@ -28,6 +28,31 @@ from earshot.params import Parameters
 
 EIGHT_NEIGHBOURS = np.ones((3, 3), dtype=bool)
 
+CANDIDATE_PARAMETERS = frozenset(
+    {
+        "candidate_confidence_min",
+        "touch_min",
+        "hits_min",
+        "require_triangulation",
+        "candidate_area_min_m2",
+        "merge_radius_m",
+        "corroboration_share_min",
+        "candidate_position",
+    }
+)
+"""The parameters only finding candidates on a fused map reads (this module, and the
+victims placed from them): a change of these alone leaves every cell, look and pose
+reading of the map as it was, and an operator tuning them live needs no re-fuse."""
+
+
+def same_map(fused: Parameters, wanted: Parameters) -> bool:
+    """Whether a map fused with `fused` is the one `wanted` fuses (`CANDIDATE_PARAMETERS` aside)."""
+    return all(
+        getattr(fused, name) == getattr(wanted, name)
+        for name in type(fused).model_fields
+        if name not in CANDIDATE_PARAMETERS
+    )
+
 
 @dataclass(frozen=True)
 class Region:

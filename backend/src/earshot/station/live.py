@@ -15,7 +15,10 @@ thread per session re-fuses the whole log off the event loop, coalescing rapid c
 (the newest request wins, a running re-fuse is abandoned for a newer one), and refreshes
 the candidates at most every `candidate_refresh_s`. Neither holds the lock while it
 computes: a re-fuse builds the new map, its view and its candidates, then under the lock
-catches up with the measurements that came meanwhile and installs them; a refresh copies
+catches up with the measurements that came meanwhile and installs them (a change of
+candidate parameters alone keeps the map, gives it a view of the new candidate cells and
+refreshes its candidates at once: an operator tuning a threshold waits for one refresh,
+not for the whole log); a refresh copies
 what finding the candidates reads under the lock, finds them without it, and places them
 under it again, unless a re-fuse replaced the map meanwhile (they are dropped). Ingest
 meanwhile is fine: the candidates are then one refresh behind the map, which
@@ -38,7 +41,7 @@ import numpy as np
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import MicPositions, PairGeometry
 from earshot.export.victims import Victim
-from earshot.fusion.candidates import Hearing, HearingIndex, Region, find_regions
+from earshot.fusion.candidates import Hearing, HearingIndex, Region, find_regions, same_map
 from earshot.fusion.corroboration import Corroboration
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry, Layers
@@ -264,6 +267,7 @@ class LiveSession:
         self._seq = 0
         self._candidates = _Candidates()
         self._refreshing = threading.Lock()
+        self._maps_fused = 0
         fusion = Fusion(live_grid(params, self._occupancy, self._bounds), params)
         for measurement in self._log:
             fusion.add(measurement)
@@ -308,6 +312,7 @@ class LiveSession:
                     measurements=len(self._log),
                     parameters_generation=self._generation,
                     fused_generation=self._fused_generation,
+                    maps_fused=self._maps_fused,
                     poses_fused=counts.poses,
                     readings_fused=counts.fused,
                     readings_ignored=counts.ignored,
@@ -540,12 +545,17 @@ class LiveSession:
         `fusion`; the snapshot carries their victims.
         """
         self._fusion = fusion
+        self._maps_fused += 1
         self._fused_params = target.params
         self._fused_generation = target.generation
         self._view = found.sighting.view
         self._hearing = found.sighting.hearing
-        self._seq += 1
         self._use(found)
+        self._send_snapshots()
+
+    def _send_snapshots(self) -> None:
+        """Send every console a snapshot of the live map (after it was replaced or retuned)."""
+        self._seq += 1
         snapshot = self._snapshot_messages()
         for console in self._consoles:
             console.reset(snapshot)
@@ -589,14 +599,25 @@ class LiveSession:
         The map, its view and its candidates are made without the lock; under it the
         measurements that came meanwhile are fused into the map and its view (the
         candidates are then of the map before them, and refreshed as after any ingest).
+        A request that changes candidate parameters only keeps the map (`_retune`).
         """
         while True:
             with self._lock:
                 target = self._target()
                 if target.generation == self._fused_generation:
                     return
-                log_now = self._log[:]
-                bounds = replace(self._bounds)
+                retuned = self._keeps_map(target)
+                if retuned:
+                    self._retune(target)
+                else:
+                    log_now = self._log[:]
+                    bounds = replace(self._bounds)
+            if retuned:
+                # Its candidates, found as a refresh finds them; then every console's snapshot.
+                self.refresh_candidates()
+                with self._lock:
+                    self._send_snapshots()
+                continue
             fusion = Fusion(live_grid(target.params, target.ladar, bounds), target.params)
             for start in range(0, len(log_now), REFUSE_CHUNK):
                 if self._generation != target.generation:
@@ -619,6 +640,24 @@ class LiveSession:
                     continue
                 self._install(fusion, target, found)
                 return
+
+    def _keeps_map(self, target: _Target) -> bool:
+        """Whether the live map is `target`'s: only candidate parameters changed, same grid."""
+        return same_map(self._fused_params, target.params) and (
+            live_grid(target.params, target.ladar, self._bounds) == self._fusion.layers.geometry
+        )
+
+    def _retune(self, target: _Target) -> None:
+        """Give the live fusion a view of `target`'s candidate cells; its candidates are due.
+
+        Only candidate parameters changed (`candidates.same_map`): every cell, look and
+        pose reading stays, and what an operator tuning a threshold waits for is one
+        refresh of the candidates, not a re-fuse. Ingest goes on into the new view.
+        """
+        self._fused_params = target.params
+        self._fused_generation = target.generation
+        self._view = MapView(self._fusion, target.params)
+        self._candidates.dirty = True
 
     # Candidates and victims
 

@@ -57,6 +57,12 @@ class FusionState(_Body):
     measurements: int = Field(description="Measurements in the session's log.")
     parameters_generation: int = Field(description="Parameter, map or grid changes requested.")
     fused_generation: int = Field(description="The generation the map shows.")
+    maps_fused: int = Field(
+        description=(
+            "Maps fused from the whole log since the station started: the first, then one per"
+            " re-fuse (a change of candidate parameters alone finds candidates on the same map)."
+        )
+    )
     poses_fused: int
     readings_fused: int
     readings_ignored: int
