@@ -2,7 +2,6 @@
 
 import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from earshot.params import Parameters
 from earshot.replay import replay_bundle
 from earshot.sim.freefield import fractional_delay
 from earshot.sim.mission import simulate_to_bundle
-from earshot.sim.scenario import Scenario
+from earshot.sim.scenario import load_scenario
 
 MICS_M = ((0.0, 0.10), (0.0, -0.10))
 
@@ -57,39 +56,20 @@ def test_audio_faster_than_its_lags_or_at_another_rate_is_refused() -> None:
         estimator.observe(Block(np.zeros((2, 24000), dtype=np.float32), 48000.0, 0.0))
 
 
-def scenario(rate_hz: int) -> Scenario:
-    """A free-field knocking source heard from four stops around it."""
-    stops = [(1.5, 1.0, 0.3), (5.0, 1.2, 2.2), (5.2, 4.5, -2.0), (1.2, 4.2, -0.8)]
-    document: dict[str, Any] = {
-        "name": f"rate-{rate_hz}",
-        "seed": 11,
-        "sample_rate_hz": rate_hz,
-        "room": {"size_m": [7.0, 6.0]},
-        "noise": {"floor_dbfs": -75.0},
-        "sources": [{"id": "k1", "kind": "knocking", "x_m": 3.1, "y_m": 2.9, "level_dbfs": -30}],
-        "robots": [
-            {
-                "id": "r1",
-                "mic_spacing_m": 0.2,
-                "route": [
-                    {"stop": {"x_m": x, "y_m": y, "yaw_rad": yaw, "listen_s": 1.0}}
-                    for x, y, yaw in stops
-                ],
-            }
-        ],
-    }
-    return Scenario.model_validate(document)
-
-
-def test_a_source_recorded_at_16_khz_is_placed_as_at_48_khz(tmp_path: Path) -> None:
+def test_a_source_recorded_at_16_khz_is_placed_as_at_48_khz(
+    repo_root: Path, tmp_path: Path
+) -> None:
+    # The suite's knocking in a free-field corner, recorded at both rates.
+    scenario = load_scenario(repo_root / "tests" / "scenarios" / "ff-knocking-corner.yaml")
+    (source,) = scenario.sources
     errors_m = {}
     for rate_hz in (16000, 48000):
         bundle_dir = tmp_path / str(rate_hz)
-        simulate_to_bundle(scenario(rate_hz), bundle_dir)
+        simulate_to_bundle(scenario.model_copy(update={"sample_rate_hz": rate_hz}), bundle_dir)
         export = replay_bundle(open_bundle(bundle_dir), Parameters())
         assert len(export.victims) == 1, rate_hz
         victim = export.victims[0]
-        errors_m[rate_hz] = math.dist((victim.x_m, victim.y_m), (3.1, 2.9))
-    # Counted in 16 kHz samples, the 16 kHz recording's was placed 0.026 m off.
+        errors_m[rate_hz] = math.dist((victim.x_m, victim.y_m), (source.x_m, source.y_m))
+    # Its lags counted in 16 kHz samples, the 16 kHz recording placed it 0.023 m off.
     assert errors_m[48000] < 0.015
     assert errors_m[16000] < 0.015
