@@ -37,7 +37,7 @@ from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from earshot.audio.block import Block  # noqa: E402
-from earshot.dsp.estimator import DelayEstimator  # noqa: E402
+from earshot.dsp.estimator import DelayEstimator, lag_rate_hz  # noqa: E402
 from earshot.dsp.geometry import PairGeometry  # noqa: E402
 from earshot.dsp.sectors import SectorMap  # noqa: E402
 from earshot.dsp.spectra import FrameLayout  # noqa: E402
@@ -388,6 +388,24 @@ def throughput(setup: Setup, console: Console) -> None:
     console.print(table)
     aim_met = all(audio_s / cpu_s >= 1000.0 for _, _, cpu_s in rows)
     console.print(f"aim ≥ 1000× real time on one core: {'met' if aim_met else 'NOT met'}")
+    # A 16 kHz recorder's audio: its lags are counted at 48 kHz (`lag_rate_hz`).
+    slow_rate_hz = 16000.0
+    slow = scipy.signal.resample_poly(samples, 1, 3, axis=1).astype(np.float32)
+    slow_estimator = DelayEstimator(
+        PairGeometry.from_mics(MICS_M, lag_rate_hz(slow_rate_hz), SPEED_OF_SOUND_M_S),
+        params,
+        slow_rate_hz,
+    )
+    step = round(10.0 * slow_rate_hz)
+    slow_blocks = [
+        Block(slow[:, i : i + step], slow_rate_hz, i / slow_rate_hz)
+        for i in range(0, slow.shape[1], step)
+    ]
+    _, slow_cpu_s = time_best(functools.partial(observe_all, slow_estimator, slow_blocks))
+    console.print(
+        f"{params.weighting} on 16 kHz audio (lags counted at 48 kHz), 10 s blocks: "
+        f"{audio_s / slow_cpu_s:,.0f}× real time on one core"
+    )
 
 
 def main() -> None:
