@@ -6,7 +6,7 @@ import pytest
 
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import in_focus
-from earshot.fusion.candidates import find_regions
+from earshot.fusion.candidates import Region, explain_away, find_regions
 from earshot.fusion.corroboration import HEARD_SIGNIFICANCE, Corroboration, PoseEvidence
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
@@ -200,3 +200,44 @@ def test_a_crossing_the_other_poses_did_not_hear_is_no_candidate() -> None:
     assert [math.dist((r.x_m, r.y_m), SOURCE) < 0.3 for r in corroborated] == [True]
     lenient = params.model_copy(update={"corroboration_share_min": 0.5})
     assert len(find_regions(fusion.layers, lenient, looks, fusion.corroboration)) == 2
+
+
+def test_a_ghost_its_covering_poses_did_not_hear_spends_no_bearing_of_a_source() -> None:
+    # Poses P0 and P1 detect a source; P0's bearing runs on through a ghost, where three
+    # poses' echoes cross. The ghost, crossed by four poses' bearings, is kept first
+    # and spends P0's, which leaves the source one pose; but two quiet poses and P1
+    # cover the ghost and heard nothing there, while every pose covering the source heard
+    # it.
+    ghost = (4.3, 4.3)  # on P0's bearing to the source, 4.7 m from it
+    middle = (3.6, 3.6)
+
+    def axis_at(xy: tuple[float, float]) -> float:
+        return math.atan2(middle[1] - xy[1], middle[0] - xy[0]) + math.pi / 2
+
+    detecting = [((1.0, 1.0), [SOURCE]), ((6.2, 1.6), [SOURCE])]
+    echoing = [(xy, [ghost]) for xy in ((6.8, 4.0), (4.2, 7.4), (2.6, 6.6))]
+    quiet = [(xy, []) for xy in ((1.2, 4.4), (6.6, 6.6))]
+    readings = [
+        pose_reading(xy, axis_at(xy), [SOURCE, *(p for p in peaks if p != SOURCE)], peaks)
+        for xy, peaks in detecting + echoing + quiet
+    ]
+    index = index_of(readings)
+
+    def corroboration(x_m: float, y_m: float) -> Corroboration:
+        return index.corroboration(x_m, y_m, count=len(index))
+
+    looks = [r for r in readings if r.detected]
+    assert {look for look, r in enumerate(looks) if zone_residuals(r, *ghost, PARAMS)} == {
+        0,
+        2,
+        3,
+        4,
+    }
+    assert corroboration(*SOURCE).share == 1.0
+    assert corroboration(*ghost).share < PARAMS.corroboration_share_min
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    regions = [Region(*ghost, spread, 0.1, 0.9, 40), Region(*SOURCE, spread, 0.1, 0.8, 40)]
+    # Without asking who heard them, the ghost is kept and the source is lost.
+    assert [(r.x_m, r.y_m) for r in explain_away(regions, looks, PARAMS)] == [ghost]
+    kept = explain_away(regions, looks, PARAMS, corroboration)
+    assert [(r.x_m, r.y_m) for r in kept] == [SOURCE]

@@ -98,7 +98,9 @@ def find_regions(
     placed where its looks' bearings cross best (see `triangulated`). Given
     `corroboration` (who of the poses covering a place heard it, see
     `fusion.corroboration`), a region heard by less than `corroboration_share_min` of
-    them goes too: its bearings only cross.
+    them goes too: its bearings only cross. It is passed over in explaining away, before
+    it can spend the bearings of the sources they hold, and asked again where it is
+    placed.
     """
     mask = candidate_cells(layers, params)
     labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
@@ -135,7 +137,7 @@ def find_regions(
     )
     if looks is None or params.sensor_model == "paper":
         return regions
-    kept = explain_away(regions, looks, params)
+    kept = explain_away(regions, looks, params, corroboration)
     if params.candidate_position == "bearings":
         kept = [triangulated(region, looks, params) for region in kept]
     if corroboration is None:
@@ -152,7 +154,10 @@ Bearing = tuple[int, int]
 
 
 def explain_away(
-    regions: list[Region], looks: list[Measurement], params: Parameters
+    regions: list[Region],
+    looks: list[Measurement],
+    params: Parameters,
+    corroboration: Callable[[float, float], Corroboration] | None = None,
 ) -> list[Region]:
     """Keep the regions that explain bearings no other kept region explains.
 
@@ -169,7 +174,9 @@ def explain_away(
     shared bearings they lie): of them the one the bearings cross best is kept (see
     `crossing`). A tone's aliases are one sound (see `alias_groups`): a kept region
     that spends one spends them all. The result keeps the regions' order (most
-    confident first).
+    confident first). Given `corroboration`, a region heard by less than
+    `corroboration_share_min` of the poses that cover it is passed over before it spends
+    any bearing: its bearings only cross there, and are left to the sources they hold.
     """
     residuals = [
         {
@@ -205,6 +212,12 @@ def explain_away(
         heard = poses(claimed)
         if len(heard) < params.hits_min:
             break
+        if corroboration is not None and (
+            corroboration(regions[best].x_m, regions[best].y_m).share
+            < params.corroboration_share_min
+        ):
+            remaining.remove(best)
+            continue
         if len(heard) < params.hits_min + SECONDARY_EXTRA_POSES and not any(
             _is_strongest(looks[look], peak) for look, peak in claimed
         ):
