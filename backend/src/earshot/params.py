@@ -186,8 +186,8 @@ class Parameters(BaseModel):
         ge=0.0,
         le=200.0,
         description=(
-            "Lag error of a reading in echoes, a time (20.8 µs: a sample at 48 kHz, three at"
-            " 16 kHz): centred zones widen to its angle."
+            "Lag error of a reading in echoes, a time (20.8 µs: a sample at 48 kHz, the rate"
+            " lags are counted at for audio up to 48 kHz): centred zones widen to its angle."
         ),
         json_schema_extra=_unit("µs"),
     )

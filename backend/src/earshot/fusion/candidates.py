@@ -212,17 +212,17 @@ def explain_away(
         heard = poses(claimed)
         if len(heard) < params.hits_min:
             break
-        if corroboration is not None and (
-            corroboration(regions[best].x_m, regions[best].y_m).share
-            < params.corroboration_share_min
-        ):
-            remaining.remove(best)
-            continue
         if len(heard) < params.hits_min + SECONDARY_EXTRA_POSES and not any(
             _is_strongest(looks[look], peak) for look, peak in claimed
         ):
             # Only lesser bearings hold it: one pose more, or it is an echoes' crossing.
             remaining.remove(best)
+            continue
+        if corroboration is not None and (
+            corroboration(regions[best].x_m, regions[best].y_m).share
+            < params.corroboration_share_min
+        ):
+            remaining.remove(best)  # asked after the count above, which costs nothing
             continue
         rivals = [
             index
