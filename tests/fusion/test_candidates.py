@@ -411,6 +411,34 @@ def test_zone_residuals_are_the_lag_off_the_peak_in_zone_half_widths() -> None:
     assert crossing({(0, 0): 0.0, (0, 1): 0.5, (1, 0): 1.0}, {(0, 0), (0, 1), (1, 0)}) == 1.0
 
 
+def test_a_source_on_a_poses_axis_is_still_its_bearing_when_bearings_are_counted() -> None:
+    # One pose hears the source at its broadside, another along its axis (out of its
+    # focus area, so its reading changes no cell there): two poses' bearings hold it.
+    params = Parameters()
+    source = (3.0, 3.0)
+    broadside = reading((3.0, 0.0, facing((3.0, 0.0), source)), [source], 0.0)
+    along_axis = reading((0.5, 3.2, facing((0.5, 3.2), source) - math.pi / 2), [source], 1.0)
+    (lag,) = along_axis.peak_lags_samples
+    theta = along_axis.pair.angle_from_broadside_rad(lag)
+    assert abs(theta) > params.focus_half_angle_rad
+    table = lag_table(
+        along_axis.pair,
+        params.sector_width_rad,
+        params.focus_half_angle_rad,
+        params.reliable_range_m,
+    )
+    assert detected_sectors(along_axis, table, params) == set()
+    (residual,) = zone_residuals(along_axis, *source, params).values()
+    assert residual == pytest.approx(0.0, abs=1e-6)
+    # A point 1 m off the axis at 2.5 m is 22° off it: beyond a lag error's zone there.
+    assert zone_residuals(along_axis, 3.0, 4.2, params) == {}
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    kept = explain_away([Region(*source, spread, 0.1, 0.9, 40)], [broadside, along_axis], params)
+    assert [(r.x_m, r.y_m) for r in kept] == [source]
+    placed = triangulated(Region(3.1, 2.9, spread, 0.1, 0.9, 40), [broadside, along_axis], params)
+    assert math.dist((placed.x_m, placed.y_m), source) < 0.05
+
+
 def test_a_zone_towards_the_axis_is_a_lag_error_wide_and_wider_on_the_axis_side() -> None:
     params = Parameters()
     pair = reading((0.0, 0.0, 0.0), [(3.0, 0.0)], 0.0).pair

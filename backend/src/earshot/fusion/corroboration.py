@@ -74,7 +74,7 @@ class PoseEvidence:
         self._evidence = np.zeros((0, 1))
         """Per row: the evidence at lags -K … K, then zeros to the widest row's width."""
         self._peaks = np.zeros((0, 1, 2))
-        """Per row and in-focus peak: its lag and its zone's half width (NaN: no peak)."""
+        """Per row and peak: its lag and its zone's half width (NaN: no peak)."""
 
     def __len__(self) -> int:
         """How many readings were taken so far."""
@@ -124,19 +124,16 @@ def _rows(
     evidence = np.zeros((len(readings), width))
     most_peaks = max((len(r.peak_lags_samples) for r in readings), default=1)
     peaks = np.full((len(readings), max(most_peaks, 1), 2), np.nan)
-    sine_of_focus = math.sin(params.focus_half_angle_rad)
     for row, reading in enumerate(readings):
         evidence[row, : reading.evidence.size] = reading.evidence / max(
             reading.noise_deviation, 1e-12
         )
-        pair = reading.pair
-        in_focus = [
-            (lag, zone_half_width_samples(pair, lag, params))
+        zones = [
+            (lag, zone_half_width_samples(reading.pair, lag, params))
             for lag in reading.peak_lags_samples
-            if abs(lag) <= pair.max_lag_samples * sine_of_focus
         ]
-        if in_focus:
-            peaks[row, : len(in_focus)] = in_focus
+        if zones:
+            peaks[row, : len(zones)] = zones
     return place, evidence, peaks
 
 
