@@ -2,16 +2,17 @@
 
 Prints, per sensor model, the rate for a robot that stops and listens (8 readings per
 pose, the usual mission) and for one that never stands still (every reading a new pose,
-the worst case), the time to re-fuse a 100 000-measurement mission from scratch (what a
-live parameter change costs), and the floor set by memory traffic: the same bytes the
-update of one pose touches, moved by bare numpy copies over the same footprint (one
-window, so cache-warm: a floor, not a reachable rate). Both for windows whose evidence
-holds the peaks they claim and for the old synthetic windows that claim peaks their
-evidence does not hold (see `mission`). Then what bounds the rate: per pose of the
-moving robot, the time in the compiled per-cell kernel (its calls replayed alone) and
-the time in Python around it. And what corroborating a candidate against every pose
-of the re-fused mission costs (`fusion.corroboration`, once per candidate at every
-candidate refresh).
+the worst case), both on one core; the time to re-fuse a 100 000-measurement mission
+from scratch (what a live parameter change costs: wall seconds, with each pose applied
+by a thread of its own as `Fusion.add_all` does it, and on one thread); and the floor
+set by memory traffic: the same bytes the update of one pose touches, moved by bare
+numpy copies over the same footprint (one window, so cache-warm: a floor, not a
+reachable rate). Both for windows whose evidence holds the peaks they claim and for the
+old synthetic windows that claim peaks their evidence does not hold (see `mission`).
+Then what bounds the rate: per pose of the moving robot, the time in the compiled
+per-cell kernel (its calls replayed alone) and the time in Python around it. And what
+corroborating a candidate against every pose of the re-fused mission costs
+(`fusion.corroboration`, once per candidate at every candidate refresh).
 """
 
 from __future__ import annotations
@@ -100,12 +101,42 @@ def mission(
     return measurements
 
 
-def timed_fusion(measurements: list[Measurement], params: Parameters) -> tuple[Fusion, float]:
-    """The measurements fused into a fresh grid, and the CPU seconds it took."""
+def fused_in_turn(measurements: list[Measurement], params: Parameters) -> Fusion:
+    """The measurements fused into a fresh grid on one thread, each pose applied in turn."""
     fusion = Fusion(GRID, params)
+    for measurement in measurements:
+        fusion.add(measurement)
+    fusion.flush()
+    return fusion
+
+
+def timed_fusion(measurements: list[Measurement], params: Parameters) -> tuple[Fusion, float]:
+    """The measurements fused on one thread, and the CPU seconds it took (one core's)."""
     start = time.process_time()
-    fusion.add_all(measurements)
+    fusion = fused_in_turn(measurements, params)
     return fusion, time.process_time() - start
+
+
+def refuse_seconds(
+    measurements: list[Measurement], params: Parameters, repeats: int = 3
+) -> tuple[Fusion, float, float]:
+    """A re-fuse from scratch, and the wall seconds (best of `repeats`) it takes.
+
+    Wall seconds: what the operator waits. As `Fusion.add_all` does it (each pose
+    applied by a thread of its own while the next is composed), and on one thread with
+    every pose applied in turn (`fused_in_turn`).
+    """
+    pipelined_s, in_turn_s = math.inf, math.inf
+    fusion = Fusion(GRID, params)
+    for _ in range(repeats):
+        fusion = Fusion(GRID, params)
+        start = time.perf_counter()
+        fusion.add_all(measurements)
+        pipelined_s = min(pipelined_s, time.perf_counter() - start)
+        start = time.perf_counter()
+        fused_in_turn(measurements, params)
+        in_turn_s = min(in_turn_s, time.perf_counter() - start)
+    return fusion, pipelined_s, in_turn_s
 
 
 def fuse_seconds(measurements: list[Measurement], params: Parameters) -> float:
@@ -129,7 +160,7 @@ def kernel_seconds(measurements: list[Measurement], params: Parameters) -> tuple
 
     namespace["apply_pose"] = recording
     try:
-        Fusion(GRID, params).add_all(measurements)
+        fused_in_turn(measurements, params)
     finally:
         namespace["apply_pose"] = kernel
     start = time.process_time()
@@ -197,6 +228,7 @@ def main() -> None:
         "stop & listen /s",
         "moving /s",
         f"re-fuse {refuse_count:,} s",
+        "poses in turn s",
         "memory bound /s (moving)",
         "moving: share of bound",
     ):
@@ -212,13 +244,14 @@ def main() -> None:
             fuse_seconds(stop_and_listen[:800], params)
             stop_rate = rate_count / fuse_seconds(stop_and_listen[:rate_count], params)
             moving_s = fuse_seconds(moving, params)
-            refused, refuse_s = timed_fusion(stop_and_listen, params)
+            refused, refuse_s, in_turn_s = refuse_seconds(stop_and_listen, params)
             table.add_row(
                 model,
                 "peaks held" if held else "peaks claimed (old)",
                 f"{stop_rate:,.0f}",
                 f"{len(moving) / moving_s:,.0f}",
                 f"{refuse_s:.2f}",
+                f"{in_turn_s:.2f}",
                 f"{len(moving) / floor_s:,.0f}",
                 f"{floor_s / moving_s:.2f}",
             )
@@ -242,6 +275,8 @@ def main() -> None:
     )
     console.print(
         "aims: 20,000 measurements/s on one core; a 100,000-measurement re-fuse under 2 s"
+        " (wall seconds, best of 3: each pose applied by a thread of its own while the next"
+        " is composed, and in turn on one thread)"
     )
     if corroborations:
         console.print(

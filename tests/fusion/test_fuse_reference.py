@@ -7,6 +7,7 @@ out equal, bit for bit.
 """
 
 import math
+import threading
 
 import numpy as np
 import pytest
@@ -188,3 +189,40 @@ def test_models_change_only_the_entries_they_cover(model: str) -> None:
         assert not change.delta[~table.covered].any()
         assert not change.flags[~table.covered].any()
     assert changes > 50
+
+
+@pytest.mark.parametrize("model", ["paper", "log-odds", "soft"])
+def test_poses_applied_by_a_thread_of_their_own_leave_the_map_as_applied_in_turn(
+    model: str,
+) -> None:
+    params = Parameters(sensor_model=model, reliable_range_m=1.5)  # type: ignore[arg-type]
+    measurements = _measurements(3, 400)
+    pipelined, in_turn = Fusion(GRID, params), Fusion(GRID, params)
+    with pipelined.pipelined():
+        for measurement in measurements[:200]:
+            pipelined.add(measurement)
+        assert "pose-applier" in {thread.name for thread in threading.enumerate()}
+    pipelined.add_all(measurements[200:])  # pipelined too
+    for measurement in measurements:
+        in_turn.add(measurement)
+    in_turn.flush()
+    assert "pose-applier" not in {thread.name for thread in threading.enumerate()}
+    assert in_turn.counts.poses > 50
+    for name in ("value", "touches", "sector_id", "triangulated", "hits"):
+        np.testing.assert_array_equal(
+            getattr(pipelined.layers, name), getattr(in_turn.layers, name), err_msg=name
+        )
+    assert pipelined.counts == in_turn.counts
+    assert [look.peak_lags_samples for look in pipelined.looks] == [
+        look.peak_lags_samples for look in in_turn.looks
+    ]
+
+
+def test_a_pose_that_fails_to_apply_in_the_thread_fails_the_fusion() -> None:
+    params = Parameters(sensor_model="log-odds", reliable_range_m=1.5)
+    fusion = Fusion(GRID, params)
+    fusion.layers.touches.flags.writeable = False
+    with pytest.raises(Exception, match=r"(?i)read-?only"):
+        fusion.add_all(_measurements(1, 40))
+    assert "pose-applier" not in {thread.name for thread in threading.enumerate()}
+    assert not fusion.layers.value.any()

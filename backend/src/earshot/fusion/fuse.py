@@ -13,11 +13,21 @@ independent evidence), and the true-triangulation flag compares world sector IDs
 across poses, as the paper's does (with a gap of `triangulation_sector_gap` sectors: 1
 is the paper's rule; 2, the default, keeps neighbouring sectors of nearly the same
 bearing from counting as two looks).
+
+Within `Fusion.pipelined` (as `add_all` does), a pose's change is applied to the cells by
+a thread of its own while the next pose is composed: the compiled kernel runs without
+the GIL, so the Python that composes a pose and the kernel that applies the last
+overlap; the poses are applied in log order, and the layers end bit for bit as on one
+thread.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+import functools
+import queue
+import threading
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -132,6 +142,7 @@ class Fusion:
         """The readings that put a source on the map (pose readings for pose models)."""
         self.pose_evidence = PoseEvidence(params)
         """Every pose reading (for pose models), to corroborate candidates with."""
+        self._applier: _PoseApplier | None = None
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
@@ -205,12 +216,32 @@ class Fusion:
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
         changed = []
-        for measurement in measurements:
-            rect = self.add(measurement)
-            if rect is not EMPTY_RECT:  # most readings close no pose
-                changed.append(rect)
-        changed.append(self.flush())
+        with self.pipelined():
+            for measurement in measurements:
+                rect = self.add(measurement)
+                if rect is not EMPTY_RECT:  # most readings close no pose
+                    changed.append(rect)
+            changed.append(self.flush())
         return bounding(changed)
+
+    @contextmanager
+    def pipelined(self) -> Iterator[None]:
+        """Within the block, poses are applied to the layers by a thread of their own.
+
+        Composing a pose (its reading, ego noise, zone and footprint) is Python; applying
+        it is the compiled kernel, which runs without the GIL: the two overlap, the next
+        pose composed while the last is applied, in order. The layers are complete when
+        the block ends; until then nothing may read them.
+        """
+        if self._applier is not None:
+            yield
+            return
+        self._applier = _PoseApplier()
+        try:
+            yield
+        finally:
+            applier, self._applier = self._applier, None
+            applier.close()
 
     def flush(self) -> Rect:
         """Apply the readings of the pose in progress; returns the cells it changed."""
@@ -267,7 +298,8 @@ class Fusion:
         cells = group.footprint
         square = cells.square
         rect = cells.rect
-        apply_pose(
+        application = functools.partial(
+            apply_pose,
             layers.value,
             layers.touches,
             layers.sector_id,
@@ -287,6 +319,10 @@ class Fusion:
             group.table.world_sectors,
             self._gap,
         )
+        if self._applier is not None and layers is self.layers:
+            self._applier.submit(application)
+        else:
+            application()
         return rect
 
     def _looks_now(
@@ -317,6 +353,40 @@ class Fusion:
             ),
             table=table,
         )
+
+
+APPLIER_QUEUE_POSES = 4
+"""Poses composed ahead of the one being applied, at most: each holds its change per table
+entry, so a composer faster than the kernel waits rather than piling them up."""
+
+
+class _PoseApplier:
+    """A thread applying poses' kernel calls in the order they are submitted."""
+
+    def __init__(self) -> None:
+        self._calls: queue.Queue[Callable[[], None] | None] = queue.Queue(APPLIER_QUEUE_POSES)
+        self._failure: BaseException | None = None
+        self._thread = threading.Thread(target=self._run, name="pose-applier", daemon=True)
+        self._thread.start()
+
+    def submit(self, application: Callable[[], None]) -> None:
+        """Call `application` (a pose's kernel call) after every one submitted before it."""
+        self._calls.put(application)
+
+    def close(self) -> None:
+        """Wait for every submitted call; raise what one of them raised."""
+        self._calls.put(None)
+        self._thread.join()
+        if self._failure is not None:
+            raise self._failure
+
+    def _run(self) -> None:
+        while (application := self._calls.get()) is not None:
+            if self._failure is None:
+                try:
+                    application()
+                except BaseException as failure:  # re-raised by close()
+                    self._failure = failure
 
 
 def _is_look(measurement: Measurement, change: Change) -> bool:

@@ -269,8 +269,9 @@ class LiveSession:
         self._refreshing = threading.Lock()
         self._maps_fused = 0
         fusion = Fusion(live_grid(params, self._occupancy, self._bounds), params)
-        for measurement in self._log:
-            fusion.add(measurement)
+        with fusion.pipelined():
+            for measurement in self._log:
+                fusion.add(measurement)
         self._fused_generation = 0
         found = _find(_sighting(MapView(fusion, params), HearingIndex(params), self._log))
         with self._lock:
@@ -619,11 +620,12 @@ class LiveSession:
                     self._send_snapshots()
                 continue
             fusion = Fusion(live_grid(target.params, target.ladar, bounds), target.params)
-            for start in range(0, len(log_now), REFUSE_CHUNK):
-                if self._generation != target.generation:
-                    break
-                for measurement in log_now[start : start + REFUSE_CHUNK]:
-                    fusion.add(measurement)
+            with fusion.pipelined():
+                for start in range(0, len(log_now), REFUSE_CHUNK):
+                    if self._generation != target.generation:
+                        break
+                    for measurement in log_now[start : start + REFUSE_CHUNK]:
+                        fusion.add(measurement)
             if self._generation != target.generation:
                 continue
             view = MapView(fusion, target.params)
