@@ -226,3 +226,23 @@ def test_a_pose_that_fails_to_apply_in_the_thread_fails_the_fusion() -> None:
         fusion.add_all(_measurements(1, 40))
     assert "pose-applier" not in {thread.name for thread in threading.enumerate()}
     assert not fusion.layers.value.any()
+
+
+def test_a_failure_while_composing_leaves_the_poses_before_it_applied() -> None:
+    params = Parameters(sensor_model="log-odds", reliable_range_m=1.5)
+    measurements = _measurements(2, 120)
+    pipelined, in_turn = Fusion(GRID, params), Fusion(GRID, params)
+
+    def add_then_fail() -> None:
+        with pipelined.pipelined():
+            for measurement in measurements:
+                pipelined.add(measurement)
+            raise ZeroDivisionError  # what a bad reading could raise midway
+
+    with pytest.raises(ZeroDivisionError):
+        add_then_fail()
+    for measurement in measurements:
+        in_turn.add(measurement)
+    assert "pose-applier" not in {thread.name for thread in threading.enumerate()}
+    assert pipelined.counts.poses == in_turn.counts.poses > 10
+    np.testing.assert_array_equal(pipelined.layers.value, in_turn.layers.value)
