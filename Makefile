@@ -86,7 +86,7 @@ bench: setup console chromium
 	cd frontend && npx playwright test tests/e2e/perf.spec.ts --reporter=line
 
 bench-accuracy: setup
-	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py --held-out 12
+	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py --held-out 12 --random-rooms 100
 
 schema: setup
 	$(EARSHOT) schema --write

@@ -20,7 +20,9 @@ the suite's own: the held-out check that a change does not fit the suite's draws
 ``--sample-rate HZ`` every scenario is recorded at that rate instead of its own (cached
 and written apart, accuracy-<HZ>hz.json): robots' recorders run at 16 or 44.1 kHz as
 often as at 48 kHz, and what the estimator and the map count in samples must not
-depend on it.
+depend on it. With ``--random-rooms N`` N rooms drawn at random (see `random_rooms`,
+seeds from ``--rooms-seed``) are scored too, pooled in a table of their own: geometry
+no default was chosen on.
 """
 
 from __future__ import annotations
@@ -54,6 +56,7 @@ from earshot.replay import replay_bundle
 from earshot.sim.mission import simulate_to_bundle
 from earshot.sim.scenario import load_scenario
 from earshot.sim.truth import TRUTH_FILE, read_truth
+from random_rooms import write_random_rooms
 
 REPO = Path(__file__).resolve().parents[1]
 SUITE = REPO / "tests" / "scenarios"
@@ -99,6 +102,14 @@ def main() -> None:
         help="record every scenario at this rate instead of its own",
     )
     parser.add_argument(
+        "--random-rooms",
+        type=int,
+        default=0,
+        metavar="N",
+        help="also score N rooms drawn at random (see random_rooms.py), pooled",
+    )
+    parser.add_argument("--rooms-seed", type=int, default=0, help="the first random room's seed")
+    parser.add_argument(
         "--set",
         dest="settings",
         action="append",
@@ -117,6 +128,11 @@ def main() -> None:
         parser.error(f"--models takes names from {', '.join(MODELS)}; got {args.models!r}")
     if args.held_out < 0:
         parser.error(f"--held-out takes a count of draws, 0 or more; got {args.held_out}")
+    if args.random_rooms < 0 or args.rooms_seed < 0:
+        parser.error(
+            f"--random-rooms and --rooms-seed take 0 or more; got {args.random_rooms}"
+            f" and {args.rooms_seed}"
+        )
     if args.sample_rate is not None and not 8000 <= args.sample_rate <= 192000:
         parser.error(f"--sample-rate takes 8000 to 192000 Hz; got {args.sample_rate}")
     rate = args.sample_rate
@@ -141,6 +157,13 @@ def main() -> None:
             for model in models
         ]
         scores = list(pool.map(score, *zip(*scored, strict=True)))
+        rooms_dir = args.out / "random-rooms"
+        rooms = write_random_rooms(args.rooms_seed, args.random_rooms, rooms_dir / "scenarios")
+        room_bundles = list(pool.map(cached_bundle, rooms, [rooms_dir / "bundles"] * len(rooms)))
+        room_jobs = [
+            (bundle, model, 0, tuple(args.settings)) for bundle in room_bundles for model in models
+        ]
+        room_scores = list(pool.map(score, *zip(*room_jobs, strict=True))) if room_jobs else []
     own = [entry for entry in scores if entry.seed_offset == args.seed_offset]
     held_out = [entry for entry in scores if entry.seed_offset != args.seed_offset]
     table = summarise(own, models)
@@ -163,6 +186,19 @@ def main() -> None:
             "seed_offsets": offsets[1:],
             "table": held_out_table,
             "scenarios": [asdict(entry) for entry in held_out],
+        }
+    if room_scores:
+        rooms_table = summarise(room_scores, models)
+        last = args.rooms_seed + args.random_rooms - 1
+        title = (
+            f"Random rooms: {args.random_rooms} rooms drawn at random (seeds"
+            f" {args.rooms_seed} … {last}), whose geometry no default was chosen on"
+        )
+        show_summary(console, rooms_table, models, title)
+        document["random_rooms"] = {
+            "seeds": [args.rooms_seed, last],
+            "table": rooms_table,
+            "scenarios": [asdict(entry) for entry in room_scores],
         }
     args.out.mkdir(parents=True, exist_ok=True)
     written = args.out / f"accuracy{_suffix(args.seed_offset, rate)}.json"

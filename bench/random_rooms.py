@@ -1,0 +1,130 @@
+"""Rooms drawn at random: missions whose geometry no default was chosen on.
+
+The suite's held-out draws keep each scenario's room, sources and route and draw only
+the signals and the noise again; a change can still fit the suite's geometry (a pose
+that happens to hear two sources on one bearing, a corridor's mirror image). Earshot is
+also judged on rooms it has never seen, so `random_scenario(seed)` draws the geometry
+too, within what a rescue arena holds:
+
+- a room 6–12 m by 5–10 m, 2.4–3.2 m high; a quarter of them a free field (RT60 0), the
+  others reverberant with an RT60 of 0.25–0.8 s;
+- one source (half the rooms), two (three in ten) or three, each of a kind drawn from
+  the five, at the suite's levels (−36 … −30 dBFS, broadband −42 … −38), 0.5 m or more
+  inside the walls and 1.5 m or more apart;
+- one robot (seven rooms in ten) or two, with a 20 cm pair (one in five: 10 cm), each
+  stopping 5–8 times for 2 s at places 0.5 m inside the walls and 0.8 m or more from
+  every source, facing anywhere;
+- recorded at 48 kHz (seven in ten), 44.1 or 16 kHz, over a noise floor of
+  −75 … −66 dBFS.
+
+The tier says what the room is like: ``random: free field`` (one source, no echoes),
+``random: reverberant`` (one source) or ``random: several sources``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from earshot.sim.scenario import Scenario, SourceKind, load_scenario
+
+KINDS: tuple[SourceKind, ...] = ("voice", "knocking", "whistle", "beeper", "broadband")
+WALL_MARGIN_M = 0.5
+SOURCE_SPACING_MIN_M = 1.5
+ROBOT_SOURCE_MIN_M = 0.8
+
+
+def random_scenario(seed: int) -> Scenario:
+    """The scenario of the random room `seed` (the same seed, the same room)."""
+    rng = np.random.default_rng([seed, 0xEA25])
+    width_m, depth_m = float(rng.uniform(6.0, 12.0)), float(rng.uniform(5.0, 10.0))
+    rt60_s = 0.0 if rng.random() < 0.25 else float(rng.uniform(0.25, 0.8))
+    count = int(rng.choice([1, 2, 3], p=[0.5, 0.3, 0.2]))
+    sources: list[dict[str, Any]] = []
+    while len(sources) < count:
+        x_m, y_m = _inside(rng, width_m, depth_m)
+        if _within((x_m, y_m), sources, SOURCE_SPACING_MIN_M):
+            continue
+        kind = KINDS[int(rng.integers(len(KINDS)))]
+        level = rng.uniform(-42.0, -38.0) if kind == "broadband" else rng.uniform(-36.0, -30.0)
+        sources.append(
+            {
+                "id": f"s{len(sources) + 1}",
+                "kind": kind,
+                "x_m": x_m,
+                "y_m": y_m,
+                "level_dbfs": round(float(level), 1),
+            }
+        )
+    robots = []
+    for number in range(1 if rng.random() < 0.7 else 2):
+        stops: list[dict[str, Any]] = []
+        stop_count = int(rng.integers(5, 9))
+        while len(stops) < stop_count:
+            x_m, y_m = _inside(rng, width_m, depth_m)
+            if _within((x_m, y_m), sources, ROBOT_SOURCE_MIN_M):
+                continue
+            yaw_rad = round(float(rng.uniform(-math.pi, math.pi)), 3)
+            stops.append({"stop": {"x_m": x_m, "y_m": y_m, "yaw_rad": yaw_rad, "listen_s": 2.0}})
+        spacing_m = 0.1 if rng.random() < 0.2 else 0.2
+        robots.append({"id": f"r{number + 1}", "mic_spacing_m": spacing_m, "route": stops})
+    if count > 1:
+        tier = "random: several sources"
+    else:
+        tier = "random: free field" if rt60_s == 0.0 else "random: reverberant"
+    rate_hz = int(rng.choice([48000, 44100, 16000], p=[0.7, 0.15, 0.15]))
+    return Scenario.model_validate(
+        {
+            "name": f"random-room-{seed}",
+            "tier": tier,
+            "description": f"A room drawn at random (seed {seed}).",
+            "seed": seed,
+            "sample_rate_hz": rate_hz,
+            "room": {
+                "size_m": [round(width_m, 2), round(depth_m, 2)],
+                "height_m": round(float(rng.uniform(2.4, 3.2)), 2),
+                "rt60_s": round(rt60_s, 2),
+            },
+            "noise": {"floor_dbfs": round(float(rng.uniform(-75.0, -66.0)), 1)},
+            "sources": sources,
+            "robots": robots,
+        }
+    )
+
+
+def write_random_rooms(first_seed: int, count: int, directory: Path) -> list[Path]:
+    """Write the scenario files of rooms `first_seed` … `first_seed + count - 1`.
+
+    Each is written as YAML, as a scenario file of the suite is, and read back through
+    `load_scenario` (so it is one `earshot simulate` takes); a file that already holds
+    the same scenario is left as it is.
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for seed in range(first_seed, first_seed + count):
+        scenario = random_scenario(seed)
+        fields = scenario.model_dump(mode="json", exclude_defaults=True)
+        text = yaml.safe_dump(fields, sort_keys=False)
+        path = directory / f"{scenario.name}.yaml"
+        if not path.is_file() or path.read_text() != text:
+            path.write_text(text)
+        if load_scenario(path) != scenario:
+            raise ValueError(f"{path}: the scenario does not read back as it was drawn")
+        paths.append(path)
+    return paths
+
+
+def _within(point: tuple[float, float], sources: list[dict[str, Any]], distance_m: float) -> bool:
+    """Whether a source lies closer to the point than `distance_m`."""
+    return any(math.dist(point, (s["x_m"], s["y_m"])) < distance_m for s in sources)
+
+
+def _inside(rng: np.random.Generator, width_m: float, depth_m: float) -> tuple[float, float]:
+    """A point at least `WALL_MARGIN_M` inside the room's walls, to the centimetre."""
+    x_m = rng.uniform(WALL_MARGIN_M, width_m - WALL_MARGIN_M)
+    y_m = rng.uniform(WALL_MARGIN_M, depth_m - WALL_MARGIN_M)
+    return round(float(x_m), 2), round(float(y_m), 2)
