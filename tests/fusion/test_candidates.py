@@ -407,7 +407,8 @@ def test_zone_residuals_are_the_lag_off_the_peak_in_zone_half_widths() -> None:
     (residual,) = zone_residuals(look, *at_lag(0.5 * half), params).values()
     assert residual == pytest.approx(0.5, abs=1e-6)
     assert zone_residuals(look, *at_lag(1.1 * half), params) == {}
-    assert zone_residuals(look, 9.0, 0.0, params) == {}  # beyond the reliable range
+    # Beyond the reliable range the bearing still points at its source.
+    assert zone_residuals(look, 9.0, 0.0, params) == {0: pytest.approx(0.0, abs=1e-9)}
     assert crossing({(0, 0): 0.0, (0, 1): 0.5, (1, 0): 1.0}, {(0, 0), (0, 1), (1, 0)}) == 1.0
 
 
@@ -437,6 +438,28 @@ def test_a_source_on_a_poses_axis_is_still_its_bearing_when_bearings_are_counted
     assert [(r.x_m, r.y_m) for r in kept] == [source]
     placed = triangulated(Region(3.1, 2.9, spread, 0.1, 0.9, 40), [broadside, along_axis], params)
     assert math.dist((placed.x_m, placed.y_m), source) < 0.05
+
+
+def test_poses_beyond_the_reliable_range_explain_the_source_they_point_at() -> None:
+    # Four poses near a source hear it; two poses 8.6 m away hear it too, and their
+    # bearings' mirror images cross near them, within D of both, where nothing sounds.
+    params = Parameters()
+    source = (1.16, 4.73)
+    near = [(3.68, 5.12, -38.0), (3.17, 2.86, 21.0), (0.97, 5.82, 169.0), (3.60, 4.29, 256.0)]
+    far = [(8.91, 1.01, -70.0), (9.74, 4.17, 220.0)]
+    measurements = [
+        reading((x, y, math.radians(axis_deg) - math.pi / 2), [source], 10.0 * i + j)
+        for i, (x, y, axis_deg) in enumerate(near + far)
+        for j in range(4)
+    ]
+    assert all(math.dist(source, xy[:2]) > params.reliable_range_m for xy in far)
+    fusion = Fusion(GridGeometry.spanning(-1.0, -1.0, 11.0, 9.0, 0.05), params)
+    fusion.add_all(measurements)
+    everything = find_regions(fusion.layers, params)
+    assert any(math.dist((r.x_m, r.y_m), (9.5, 2.3)) < 0.5 for r in everything)  # the ghost
+    kept = find_regions(fusion.layers, params, fusion.source_looks(), fusion.corroboration)
+    assert len(kept) == 1
+    assert math.dist((kept[0].x_m, kept[0].y_m), source) < 0.1
 
 
 def test_a_zone_towards_the_axis_is_a_lag_error_wide_and_wider_on_the_axis_side() -> None:

@@ -195,12 +195,16 @@ def zone_residuals(
     a lag uncertainty wide, spans those degrees. A source that lies near one pose's axis
     is still that pose's bearing when a bearing is asked which sources it explains, and
     where they cross (held out, explaining away with every peak found 287 of 348 sources
-    in 313 candidates, with in-focus peaks only 271 in 299).
+    in 313 candidates, with in-focus peaks only 271 in 299). So do points beyond the
+    reliable range D: D keeps a far reading's cells off the map, where a source is
+    faint and bearings cross at grazing angles, but a bearing points at its source at
+    any range. A pose 8 m from a source it heard well explains that source; limited to
+    D, its bearing and another far pose's were left to cross at a mirror image near them
+    (in 100 rooms drawn at random, 80 of 162 sources found in 137 candidates with D, 84
+    in 132 without).
     """
     pair = measurement.pair
     cx, cy = pair.center_m
-    if math.hypot(x_m - cx, y_m - cy) > params.reliable_range_m:
-        return {}
     lag_point = pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
     holding = {}
     for index, lag in enumerate(measurement.peak_lags_samples):
