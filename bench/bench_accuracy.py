@@ -39,6 +39,7 @@ import math
 import shutil
 import time
 import typing
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -140,30 +141,24 @@ def main() -> None:
     scenarios = suite(args.quick)
     started = time.perf_counter()
     offsets = [args.seed_offset + HELD_OUT_STEP * draw for draw in range(args.held_out + 1)]
+    settings = tuple(args.settings)
     with ProcessPoolExecutor(WORKERS) as pool:
-        jobs = [
+        draws = [
             (path, args.out / f"scenarios{_suffix(offset, rate)}", offset, rate)
             for offset in offsets
             for path in scenarios
         ]
-        bundles = list(pool.map(cached_bundle, *zip(*jobs, strict=True)))
+        scores = simulated_and_scored(pool, draws, models, settings)
         console.print(
-            f"{len(bundles)} scenario draws simulated or cached in "
+            f"{len(draws)} scenario draws simulated (or cached) and scored in "
             f"{time.perf_counter() - started:.0f} s"
         )
-        scored = [
-            (bundle, model, offset, tuple(args.settings))
-            for bundle, (_, _, offset, _) in zip(bundles, jobs, strict=True)
-            for model in models
-        ]
-        scores = list(pool.map(score, *zip(*scored, strict=True)))
         rooms_dir = args.out / "random-rooms"
-        rooms = write_random_rooms(args.rooms_seed, args.random_rooms, rooms_dir / "scenarios")
-        room_bundles = list(pool.map(cached_bundle, rooms, [rooms_dir / "bundles"] * len(rooms)))
-        room_jobs = [
-            (bundle, model, 0, tuple(args.settings)) for bundle in room_bundles for model in models
-        ]
-        room_scores = list(pool.map(score, *zip(*room_jobs, strict=True))) if room_jobs else []
+        rooms = []
+        if args.random_rooms:
+            rooms = write_random_rooms(args.rooms_seed, args.random_rooms, rooms_dir / "scenarios")
+        room_jobs = [(path, rooms_dir / "bundles", 0, None) for path in rooms]
+        room_scores = simulated_and_scored(pool, room_jobs, models, settings)
     own = [entry for entry in scores if entry.seed_offset == args.seed_offset]
     held_out = [entry for entry in scores if entry.seed_offset != args.seed_offset]
     table = summarise(own, models)
@@ -179,31 +174,53 @@ def main() -> None:
         "scenarios": [asdict(entry) for entry in own],
     }
     if held_out:
-        held_out_table = summarise(held_out, models)
         title = f"Held out: {args.held_out} other draws of the suite (seed offsets {offsets[1:]})"
-        show_summary(console, held_out_table, models, title)
         document["held_out"] = {
             "seed_offsets": offsets[1:],
-            "table": held_out_table,
-            "scenarios": [asdict(entry) for entry in held_out],
+            **pooled_section(console, held_out, models, title),
         }
     if room_scores:
-        rooms_table = summarise(room_scores, models)
         last = args.rooms_seed + args.random_rooms - 1
         title = (
             f"Random rooms: {args.random_rooms} rooms drawn at random (seeds"
             f" {args.rooms_seed} … {last}), whose geometry no default was chosen on"
         )
-        show_summary(console, rooms_table, models, title)
         document["random_rooms"] = {
             "seeds": [args.rooms_seed, last],
-            "table": rooms_table,
-            "scenarios": [asdict(entry) for entry in room_scores],
+            **pooled_section(console, room_scores, models, title),
         }
     args.out.mkdir(parents=True, exist_ok=True)
     written = args.out / f"accuracy{_suffix(args.seed_offset, rate)}.json"
     written.write_text(json.dumps(document, indent=2) + "\n")
     console.print(f"wrote {written} ({time.perf_counter() - started:.0f} s)")
+
+
+def simulated_and_scored(
+    pool: ProcessPoolExecutor,
+    draws: Sequence[tuple[Path, Path, int, int | None]],
+    models: list[str],
+    settings: tuple[str, ...],
+) -> list[Score]:
+    """Each draw (scenario file, cache, seed offset, rate) simulated or cached, then scored
+    with every model."""
+    if not draws:
+        return []
+    bundles = list(pool.map(cached_bundle, *zip(*draws, strict=True)))
+    jobs = [
+        (bundle, model, offset, settings)
+        for bundle, (_, _, offset, _) in zip(bundles, draws, strict=True)
+        for model in models
+    ]
+    return list(pool.map(score, *zip(*jobs, strict=True)))
+
+
+def pooled_section(
+    console: Console, scores: list[Score], models: list[str], title: str
+) -> dict[str, Any]:
+    """Print the pooled table of `scores` under `title`; its part of the JSON document."""
+    table = summarise(scores, models)
+    show_summary(console, table, models, title)
+    return {"table": table, "scenarios": [asdict(entry) for entry in scores]}
 
 
 def _suffix(seed_offset: int, sample_rate_hz: int | None = None) -> str:
