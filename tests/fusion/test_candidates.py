@@ -635,6 +635,7 @@ CANDIDATE_CHANGES: dict[str, object] = {
     "candidate_area_min_m2": 0.3,
     "merge_radius_m": 1.5,
     "corroboration_share_min": 0.4,
+    "corroboration_significance_min": 3.0,
     "candidate_position": "centroid",
 }
 
@@ -663,8 +664,10 @@ def test_candidate_parameters_change_no_cell_look_or_pose_reading(
         for plane in ("value", "touches", "sector_id", "triangulated", "hits"):
             assert np.array_equal(getattr(fusion.layers, plane), getattr(base.layers, plane))
         assert bearings_of(fusion.source_looks()) == bearings_of(base.source_looks()), name
-        assert [fusion.corroboration(*p) for p in places] == [
-            base.corroboration(*p) for p in places
+        changed_asked = [fusion.corroboration(*p) for p in places]
+        base_asked = [base.corroboration(*p) for p in places]
+        assert [(c, c.significance_sum) for c in changed_asked] == [
+            (c, c.significance_sum) for c in base_asked
         ]
 
 

@@ -7,7 +7,12 @@ import pytest
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import in_focus
 from earshot.fusion.candidates import Region, explain_away, find_regions
-from earshot.fusion.corroboration import HEARD_SIGNIFICANCE, Corroboration, PoseEvidence
+from earshot.fusion.corroboration import (
+    HEARD_SIGNIFICANCE,
+    Corroboration,
+    PoseEvidence,
+    corroborated,
+)
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
@@ -95,6 +100,42 @@ def test_a_peak_whose_zone_holds_the_place_hears_it_though_the_mean_does_not() -
     assert without_peak.corroboration(*masked, count=1) == Corroboration(0, 1)
 
 
+@pytest.mark.parametrize(
+    ("significance", "share_min", "significance_min", "expected"),
+    [
+        (7.0, 0.8, 7.0, True),
+        (6.99, 0.8, 7.0, False),  # every pose heard it, too faintly
+        (3.0, 0.8, 0.0, True),
+        (3.0, 1.0, 0.0, True),
+        (-0.5, 0.0, 0.0, False),  # a louder source's trough
+    ],
+)
+def test_a_place_is_corroborated_when_enough_poses_heard_it_loudly_enough(
+    significance: float, share_min: float, significance_min: float, expected: bool
+) -> None:
+    # Three poses whose evidence stands `significance` high at every lag (and peaks where
+    # it is heard), each covering the source.
+    poses = [(0.0, 0.0), (6.0, 0.0), (3.0, 6.0)]
+    readings = []
+    for xy in poses:
+        axis = math.atan2(SOURCE[1] - xy[1], SOURCE[0] - xy[0]) + math.pi / 2
+        heard = [SOURCE] if significance >= HEARD_SIGNIFICANCE else []
+        reading = pose_reading(xy, axis, [], peaks=heard)
+        flat = np.full(reading.evidence.size, significance * 2.0, dtype=np.float32)
+        readings.append(dataclasses.replace(reading, evidence=flat, noise_deviation=2.0))
+    found = index_of(readings).corroboration(*SOURCE, count=3)
+    assert found.covering == 3
+    assert found.mean_significance == pytest.approx(significance, rel=1e-6)
+    params = PARAMS.model_copy(
+        update={
+            "corroboration_share_min": share_min,
+            "corroboration_significance_min": significance_min,
+        }
+    )
+    assert corroborated(found, params) is expected
+    assert Corroboration(0, 0).mean_significance == math.inf  # nothing covers it: nothing says no
+
+
 @pytest.mark.parametrize(("noise_deviation", "heard"), [(1.0, 1), (1.01, 0)])
 def test_heard_means_the_evidence_stands_the_significance_high(
     noise_deviation: float, heard: int
@@ -121,6 +162,7 @@ def test_a_snapshot_reads_its_first_readings_and_its_pending_one_only() -> None:
 def reference(readings: list[Measurement], x_m: float, y_m: float) -> Corroboration:
     """Reading by reading, with the sensor models' own functions."""
     heard = covering = 0
+    total = 0.0
     for r in readings:
         pair = r.pair
         cx, cy = pair.center_m
@@ -132,8 +174,9 @@ def reference(readings: list[Measurement], x_m: float, y_m: float) -> Corroborat
         k = pair.max_integer_lag
         value = np.interp(lag, np.arange(-k, k + 1), r.evidence) / r.noise_deviation
         covering += 1
+        total += float(value)
         heard += bool(value >= HEARD_SIGNIFICANCE or zone_residuals(r, x_m, y_m, PARAMS))
-    return Corroboration(heard, covering)
+    return Corroboration(heard, covering, total)
 
 
 def test_the_index_counts_as_reading_by_reading_for_mixed_pairs_asked_between_additions() -> None:
@@ -172,7 +215,9 @@ def test_the_index_counts_as_reading_by_reading_for_mixed_pairs_asked_between_ad
         kept = [r for r in readings[:done] if not silent(r, PARAMS)]
         assert len(index) == len(kept)
         for x, y in places:
-            assert index.corroboration(x, y, count=len(index)) == reference(kept, x, y)
+            found, expected = index.corroboration(x, y, count=len(index)), reference(kept, x, y)
+            assert found == expected
+            assert found.significance_sum == pytest.approx(expected.significance_sum, abs=1e-4)
 
 
 def test_a_crossing_the_other_poses_did_not_hear_is_no_candidate() -> None:
@@ -241,3 +286,32 @@ def test_a_ghost_its_covering_poses_did_not_hear_spends_no_bearing_of_a_source()
     assert [(r.x_m, r.y_m) for r in explain_away(regions, looks, PARAMS)] == [ghost]
     kept = explain_away(regions, looks, PARAMS, corroboration)
     assert [(r.x_m, r.y_m) for r in kept] == [SOURCE]
+
+
+def test_a_ghost_its_poses_heard_only_faintly_is_passed_over() -> None:
+    # Three poses hear a source loudly (20 σ); three others, beyond D of it, hear a
+    # faint sound (5 σ) whose bearings cross at a ghost 6 m away. Every pose covering
+    # the ghost heard it, but faintly: a share cannot tell it from a source, the mean can.
+    ghost = (9.0, 3.0)
+
+    def facing(xy: tuple[float, float], place: tuple[float, float], height: float) -> Measurement:
+        axis = math.atan2(place[1] - xy[1], place[0] - xy[0]) + math.pi / 2
+        return pose_reading(xy, axis, [place], height=height)
+
+    readings = [facing(xy, SOURCE, 20.0) for xy in ((1.0, 1.0), (3.0, 0.5), (3.0, 5.5))]
+    readings += [facing(xy, ghost, 5.0) for xy in ((8.0, 1.0), (10.5, 5.0), (7.5, 5.5))]
+    index = index_of(readings)
+
+    def corroboration(x_m: float, y_m: float) -> Corroboration:
+        return index.corroboration(x_m, y_m, count=len(index))
+
+    assert corroboration(*ghost) == Corroboration(3, 3)
+    assert 3.75 <= corroboration(*ghost).mean_significance <= 5.0
+    assert corroboration(*SOURCE).mean_significance >= 15.0
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    regions = [Region(*ghost, spread, 0.1, 0.9, 40), Region(*SOURCE, spread, 0.1, 0.8, 40)]
+    kept = explain_away(regions, readings, PARAMS, corroboration)
+    assert [(r.x_m, r.y_m) for r in kept] == [SOURCE]
+    lenient = PARAMS.model_copy(update={"corroboration_significance_min": 0.0})
+    kept = explain_away(regions, readings, lenient, corroboration)
+    assert [(r.x_m, r.y_m) for r in kept] == [ghost, SOURCE]

@@ -375,6 +375,19 @@ class Parameters(BaseModel):
         ),
         json_schema_extra=_unit(""),
     )
+    corroboration_significance_min: float = Field(
+        7.0,
+        title="Corroboration significance",
+        ge=0.0,
+        le=100.0,
+        description=(
+            "Of the poses that cover a candidate, the mean evidence at its lag, in noise"
+            " deviations, it must reach: a source is loud at every pose that covers it,"
+            " where echoes' bearings cross the others hold little. 0 keeps all but places"
+            " at a louder source's trough."
+        ),
+        json_schema_extra=_unit("σ"),
+    )
     merge_radius_m: float = Field(
         0.5,
         title="Merge radius",

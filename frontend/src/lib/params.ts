@@ -89,6 +89,7 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
       'candidate_confidence_min',
       'candidate_area_min_m2',
       'corroboration_share_min',
+      'corroboration_significance_min',
       'merge_radius_m',
       'candidate_position',
     ],

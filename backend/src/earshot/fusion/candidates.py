@@ -19,7 +19,7 @@ import scipy.ndimage
 import scipy.optimize
 
 from earshot.dsp.phase_kernel import tone_trough_ratio, voting_alpha
-from earshot.fusion.corroboration import Corroboration
+from earshot.fusion.corroboration import Corroboration, corroborated
 from earshot.fusion.footprint import LagTable, lag_table
 from earshot.fusion.grid import Layers
 from earshot.fusion.measurement import Measurement
@@ -37,6 +37,7 @@ CANDIDATE_PARAMETERS = frozenset(
         "candidate_area_min_m2",
         "merge_radius_m",
         "corroboration_share_min",
+        "corroboration_significance_min",
         "candidate_position",
     }
 )
@@ -97,10 +98,10 @@ def find_regions(
     (see `explain_away`), and with `candidate_position` "bearings" each kept region is
     placed where its looks' bearings cross best (see `triangulated`). Given
     `corroboration` (who of the poses covering a place heard it, see
-    `fusion.corroboration`), a region heard by less than `corroboration_share_min` of
-    them goes too: its bearings only cross. It is passed over in explaining away, before
-    it can spend the bearings of the sources they hold, and asked again where it is
-    placed.
+    `fusion.corroboration`), a region they do not corroborate goes too (too few of them
+    heard it, or too faintly: see `corroboration.corroborated`): its bearings only
+    cross. It is passed over in explaining away, before it can spend the bearings of the
+    sources they hold, and asked again where it is placed.
     """
     mask = candidate_cells(layers, params)
     labels, count = scipy.ndimage.label(mask, structure=EIGHT_NEIGHBOURS)
@@ -143,9 +144,7 @@ def find_regions(
     if corroboration is None:
         return kept
     return [
-        region
-        for region in kept
-        if corroboration(region.x_m, region.y_m).share >= params.corroboration_share_min
+        region for region in kept if corroborated(corroboration(region.x_m, region.y_m), params)
     ]
 
 
@@ -174,9 +173,9 @@ def explain_away(
     shared bearings they lie): of them the one the bearings cross best is kept (see
     `crossing`). A tone's aliases are one sound (see `alias_groups`): a kept region
     that spends one spends them all. The result keeps the regions' order (most
-    confident first). Given `corroboration`, a region heard by less than
-    `corroboration_share_min` of the poses that cover it is passed over before it spends
-    any bearing: its bearings only cross there, and are left to the sources they hold.
+    confident first). Given `corroboration`, a region the poses that cover it do not
+    corroborate (`corroboration.corroborated`) is passed over before it spends any
+    bearing: its bearings only cross there, and are left to the sources they hold.
     """
     residuals = [
         {
@@ -218,9 +217,8 @@ def explain_away(
             # Only lesser bearings hold it: one pose more, or it is an echoes' crossing.
             remaining.remove(best)
             continue
-        if corroboration is not None and (
-            corroboration(regions[best].x_m, regions[best].y_m).share
-            < params.corroboration_share_min
+        if corroboration is not None and not corroborated(
+            corroboration(regions[best].x_m, regions[best].y_m), params
         ):
             remaining.remove(best)  # asked after the count above, which costs nothing
             continue
