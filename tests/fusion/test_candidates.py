@@ -50,8 +50,10 @@ def reading(
     pair = PairGeometry(0.2, facing + math.pi / 2, (x, y), rate_hz, 343.0)
     lags = tuple(pair.lag_samples_of_direction(math.atan2(sy - y, sx - x)) for sx, sy in sources)
     integer_lags = np.arange(-pair.max_integer_lag, pair.max_integer_lag + 1)
+    # A clear source, 30 noise deviations high: a pose's mean over its windows holds one
+    # so high, and the soft model adds such evidence up over poses (0.03 a deviation).
     evidence = sum(
-        (10.0 * np.maximum(0.0, 1.0 - np.abs(integer_lags - lag)) for lag in lags),
+        (30.0 * np.maximum(0.0, 1.0 - np.abs(integer_lags - lag)) for lag in lags),
         np.zeros(integer_lags.size),
     )
     return Measurement(

@@ -162,13 +162,20 @@ def test_soft_model_follows_the_evidence_at_each_lag() -> None:
     lag_b = base.pair.lag_samples_of_direction(math.atan2(-1.0, 2.0))
     evidence = np.zeros_like(base.evidence)
     k = base.pair.max_integer_lag
+    lag_trough = base.pair.lag_samples_of_direction(math.atan2(1.5, 2.0))
     evidence[round(lag_a) + k] = 8.0  # 8 noise deviations: a clear source
     evidence[round(lag_b) + k] = 5.0  # a weaker second source, at once
+    # A louder source's trough: far below the zero, held at the miss's log-odds.
+    evidence[round(lag_trough) + k - 1 : round(lag_trough) + k + 2] = -40.0
     two = Measurement(**{**base.__dict__, "evidence": evidence})
     fusion = fused([two], params)
     assert value_at(fusion, 2.0, 0.5) > 0
     assert value_at(fusion, 2.0, -1.0) > 0
     assert value_at(fusion, 2.0, 1.5) == pytest.approx(math.log(0.4 / 0.6), rel=1e-5)
+    # Where the evidence is 0, a cell loses the gain times the zero, no more.
+    assert value_at(fusion, 2.0, -2.0) == pytest.approx(
+        -params.soft_gain * params.soft_zero, rel=1e-5
+    )
 
 
 def test_measurements_off_the_grid_are_counted() -> None:

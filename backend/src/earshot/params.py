@@ -302,11 +302,14 @@ class Parameters(BaseModel):
         json_schema_extra=_unit("m"),
     )
     soft_gain: float = Field(
-        0.5,
+        0.03,
         title="Soft gain",
         gt=0.0,
         le=10.0,
-        description="Soft model: log-odds change per noise deviation of evidence above soft_zero.",
+        description=(
+            "Soft model: log-odds change per noise deviation of evidence above soft_zero"
+            " (small, so that poses add up before a cell reaches the clamp)."
+        ),
         json_schema_extra=_unit("1/σ"),
     )
     soft_zero: float = Field(

@@ -18,7 +18,11 @@ Models:
   readings of one pose counted as one look, and zones centred on each estimate.
 - ``soft``: no hard sector decision: each covered cell moves by the evidence at its own
   lag (in noise deviations above `soft_zero`, times `soft_gain`, within the miss and hit
-  log-odds), so weak sources and several sources at once add up across readings.
+  log-odds), so weak sources and several sources at once add up across readings. The
+  gain is small (0.03 per deviation): at 0.5 a single 4 σ reading reached the hit's
+  log-odds, every bearing's cells were at the clamp after two poses, and the plateaus
+  joined sources into one region (held out 140 of 348 sources found in 223 candidates;
+  at 0.03, 209 in 262; in 150 random rooms 61 of 261 in 145, and 88 in 141).
 """
 
 from __future__ import annotations
