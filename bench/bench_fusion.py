@@ -127,7 +127,6 @@ def refuse_seconds(
     every pose applied in turn (`fused_in_turn`).
     """
     pipelined_s, in_turn_s = math.inf, math.inf
-    fusion = Fusion(GRID, params)
     for _ in range(repeats):
         fusion = Fusion(GRID, params)
         start = time.perf_counter()

@@ -666,10 +666,8 @@ def test_candidate_parameters_change_no_cell_look_or_pose_reading(
         for plane in ("value", "touches", "sector_id", "triangulated", "hits"):
             assert np.array_equal(getattr(fusion.layers, plane), getattr(base.layers, plane))
         assert bearings_of(fusion.source_looks()) == bearings_of(base.source_looks()), name
-        changed_asked = [fusion.corroboration(*p) for p in places]
-        base_asked = [base.corroboration(*p) for p in places]
-        assert [(c, c.significance_sum) for c in changed_asked] == [
-            (c, c.significance_sum) for c in base_asked
+        assert [fusion.corroboration(*p) for p in places] == [
+            base.corroboration(*p) for p in places
         ]
 
 

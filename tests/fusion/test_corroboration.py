@@ -54,6 +54,11 @@ def pose_reading(
     )
 
 
+def counts(corroboration: Corroboration) -> tuple[int, int]:
+    """Who heard the place, of how many covering it."""
+    return corroboration.heard, corroboration.covering
+
+
 def index_of(readings: list[Measurement]) -> PoseEvidence:
     index = PoseEvidence(PARAMS)
     for r in readings:
@@ -70,12 +75,14 @@ def test_the_poses_covering_a_place_and_those_that_heard_it_are_counted() -> Non
     poses = [(0.5, 0.5), (5.5, 0.5), (5.5, 5.5), (0.5, 5.5)]
     readings = [pose_reading(xy, math.atan2(3 - xy[1], 3 - xy[0]) + 1.2, [SOURCE]) for xy in poses]
     index = index_of(readings)
-    assert index.corroboration(*SOURCE, count=4) == Corroboration(4, 4)
+    assert counts(index.corroboration(*SOURCE, count=4)) == (4, 4)
     beside = index.corroboration(3.0, 4.2, count=4)
     assert beside.covering == 4
     assert beside.heard < 4
-    assert Corroboration(0, 0).share == 1.0
-    assert Corroboration(3, 4).share == 0.75
+    assert Corroboration(0, 0, 0.0).share == 1.0
+    assert Corroboration(3, 4, 0.0).share == 0.75
+    assert Corroboration(0, 0, 0.0).mean_significance == math.inf  # nothing covers it
+    assert Corroboration(3, 4, 10.0).mean_significance == 2.5
 
 
 def test_a_place_out_of_range_out_of_focus_or_heard_by_a_silent_pose_is_not_covered() -> None:
@@ -86,7 +93,7 @@ def test_a_place_out_of_range_out_of_focus_or_heard_by_a_silent_pose_is_not_cove
     quiet = pose_reading((6.0, 0.0), math.pi / 2, [], peaks=[], energy_dbfs=-90.0)
     assert silent(quiet, PARAMS)
     index = index_of([near, far, on_axis, quiet])
-    assert index.corroboration(*SOURCE, count=len(index)) == Corroboration(1, 1)
+    assert counts(index.corroboration(*SOURCE, count=len(index))) == (1, 1)
 
 
 def test_a_peak_whose_zone_holds_the_place_hears_it_though_the_mean_does_not() -> None:
@@ -95,9 +102,9 @@ def test_a_peak_whose_zone_holds_the_place_hears_it_though_the_mean_does_not() -
     masked = (1.0, 4.0)
     reading = pose_reading((3.0, 0.0), 0.3, [SOURCE], peaks=[SOURCE, masked])
     index = index_of([reading])
-    assert index.corroboration(*masked, count=1) == Corroboration(1, 1)
+    assert counts(index.corroboration(*masked, count=1)) == (1, 1)
     without_peak = index_of([pose_reading((3.0, 0.0), 0.3, [SOURCE])])
-    assert without_peak.corroboration(*masked, count=1) == Corroboration(0, 1)
+    assert counts(without_peak.corroboration(*masked, count=1)) == (0, 1)
 
 
 @pytest.mark.parametrize(
@@ -133,7 +140,6 @@ def test_a_place_is_corroborated_when_enough_poses_heard_it_loudly_enough(
         }
     )
     assert corroborated(found, params) is expected
-    assert Corroboration(0, 0).mean_significance == math.inf  # nothing covers it: nothing says no
 
 
 @pytest.mark.parametrize(("noise_deviation", "heard"), [(1.0, 1), (1.01, 0)])
@@ -145,18 +151,18 @@ def test_heard_means_the_evidence_stands_the_significance_high(
     reading = pose_reading((0.0, 0.0), 0.4, [], peaks=[], noise_deviation=noise_deviation)
     flat = np.full(reading.evidence.size, HEARD_SIGNIFICANCE, dtype=np.float32)
     reading = dataclasses.replace(reading, evidence=flat)
-    assert index_of([reading]).corroboration(*SOURCE, count=1) == Corroboration(heard, 1)
+    assert counts(index_of([reading]).corroboration(*SOURCE, count=1)) == (heard, 1)
 
 
 def test_a_snapshot_reads_its_first_readings_and_its_pending_one_only() -> None:
     heard = pose_reading((0.0, 0.0), 0.4, [SOURCE])
     deaf = pose_reading((6.0, 0.0), 3.93, [(5.0, 4.0)], peaks=[])
     index = index_of([heard])
-    assert index.corroboration(*SOURCE, count=1) == Corroboration(1, 1)
+    assert counts(index.corroboration(*SOURCE, count=1)) == (1, 1)
     index.add(deaf)  # arrives after the snapshot of one reading
-    assert index.corroboration(*SOURCE, count=1) == Corroboration(1, 1)
-    assert index.corroboration(*SOURCE, count=1, pending=(deaf,)) == Corroboration(1, 2)
-    assert index.corroboration(*SOURCE, count=2) == Corroboration(1, 2)
+    assert counts(index.corroboration(*SOURCE, count=1)) == (1, 1)
+    assert counts(index.corroboration(*SOURCE, count=1, pending=(deaf,))) == (1, 2)
+    assert counts(index.corroboration(*SOURCE, count=2)) == (1, 2)
 
 
 def reference(readings: list[Measurement], x_m: float, y_m: float) -> Corroboration:
@@ -216,7 +222,7 @@ def test_the_index_counts_as_reading_by_reading_for_mixed_pairs_asked_between_ad
         assert len(index) == len(kept)
         for x, y in places:
             found, expected = index.corroboration(x, y, count=len(index)), reference(kept, x, y)
-            assert found == expected
+            assert counts(found) == counts(expected)
             assert found.significance_sum == pytest.approx(expected.significance_sum, abs=1e-4)
 
 
@@ -237,7 +243,7 @@ def test_a_crossing_the_other_poses_did_not_hear_is_no_candidate() -> None:
     params = PARAMS.model_copy(update={"miss_probability": 0.49})
     fusion = Fusion(grid, params)
     fusion.add_all(measurements)
-    assert fusion.corroboration(*ghost) == Corroboration(3, 5)
+    assert counts(fusion.corroboration(*ghost)) == (3, 5)
     looks = fusion.source_looks()
     everything = find_regions(fusion.layers, params, looks)
     assert any(math.dist((r.x_m, r.y_m), ghost) < 0.3 for r in everything)
@@ -305,7 +311,7 @@ def test_a_ghost_its_poses_heard_only_faintly_is_passed_over() -> None:
     def corroboration(x_m: float, y_m: float) -> Corroboration:
         return index.corroboration(x_m, y_m, count=len(index))
 
-    assert corroboration(*ghost) == Corroboration(3, 3)
+    assert counts(corroboration(*ghost)) == (3, 3)
     assert 3.75 <= corroboration(*ghost).mean_significance <= 5.0
     assert corroboration(*SOURCE).mean_significance >= 15.0
     spread = ((0.01, 0.0), (0.0, 0.01))

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -50,12 +50,12 @@ class Corroboration:
     """How many poses cover a place (`covering`), how many of them heard a source there.
 
     And `significance_sum`, the covering poses' evidence at the place's lag summed, in
-    noise deviations: a float summary of the counts' poses, left out of comparisons.
+    noise deviations.
     """
 
     heard: int
     covering: int
-    significance_sum: float = field(default=0.0, compare=False)
+    significance_sum: float
 
     @property
     def share(self) -> float:
