@@ -15,6 +15,7 @@ from earshot.sim.freefield import (
     mic_positions_world,
     render_free_field,
 )
+from earshot.sim.propagation import FreeField
 from earshot.sim.signals import broadband
 
 RATE_HZ = 48000.0
@@ -184,3 +185,20 @@ def test_noise_needs_a_signal_at_mic_0() -> None:
 def test_source_on_a_microphone_is_an_error() -> None:
     with pytest.raises(ValueError, match="stands on a microphone"):
         render_free_field([PointSource(PAIR_M[0], np.ones(10))], PAIR_M, RATE_HZ, 0.01, C_M_S)
+
+
+def test_a_source_below_the_pair_is_heard_at_its_distance_in_space() -> None:
+    # A victim on the floor (0.1 m), a pair 0.5 m up, 1.2 m away in the plane.
+    mics_m = np.array([[0.0, 0.1, 0.5], [0.0, -0.1, 0.5]])
+    source_m = (1.2 * math.cos(0.6), 1.2 * math.sin(0.6), 0.1)
+    paths = FreeField(RATE_HZ, C_M_S).responses(source_m, mics_m)
+    for mic, path in zip(mics_m, paths, strict=True):
+        range_m = math.dist(source_m, tuple(mic))
+        assert path.delay_samples == pytest.approx(range_m / C_M_S * RATE_HZ, rel=1e-12)
+        assert path.gain == pytest.approx(1.0 / range_m, rel=1e-12)
+    # Heard from below, the lag between the two is nearer the broadside's than level.
+    lag = paths[1].delay_samples - paths[0].delay_samples
+    level = FreeField(RATE_HZ, C_M_S).responses((*source_m[:2], 0.5), mics_m)
+    level_lag = level[1].delay_samples - level[0].delay_samples
+    assert 0 < lag < level_lag
+    assert lag / level_lag == pytest.approx(1.2 / math.hypot(1.2, 0.4), rel=0.01)

@@ -240,10 +240,11 @@ def schroeder_t30_s(impulse_response: np.ndarray, rate_hz: float) -> float:
 
 def test_a_reverberant_room_has_its_rt60(tmp_path: Path) -> None:
     room = reverberant_room((5.0, 4.0), 2.5, 0.5, RATE_HZ, C_M_S)
-    (response,) = room.responses((1.2, 2.8), np.array([[3.9, 1.1]]))
+    # A victim on the floor, heard by a pair higher up: the direct path runs in space.
+    (response,) = room.responses((1.2, 2.8, 0.1), np.array([[3.9, 1.1, 0.9]]))
     assert schroeder_t30_s(response.samples, RATE_HZ) == pytest.approx(0.5, rel=0.3)
     # The direct sound arrives first, at r/c after emission, with the free field's 1/r.
-    range_m = math.dist((1.2, 2.8), (3.9, 1.1))
+    range_m = math.dist((1.2, 2.8, 0.1), (3.9, 1.1, 0.9))
     arrival = round(range_m / C_M_S * RATE_HZ)
     before = response.samples[: arrival - 40]  # pyroomacoustics' sinc spans ±40 samples
     assert np.all(np.abs(before) < 0.02 / range_m)

@@ -207,6 +207,24 @@ BAD = [
         id="snr-without-source",
     ),
     pytest.param(
+        edited("level_dbfs: -30}", "level_dbfs: -30, height_m: 2.5}"),
+        "sources[0].height_m",
+        "source 'v1' at 2.5 m is not below the 2.5 m ceiling",
+        id="source-at-the-ceiling",
+    ),
+    pytest.param(
+        edited("level_dbfs: -30}", "level_dbfs: -30, height_m: 0}"),
+        "sources[0].height_m",
+        "greater than 0",
+        id="source-in-the-floor",
+    ),
+    pytest.param(
+        edited("mic_spacing_m: 0.2", "mic_spacing_m: 0.2\n    mic_height_m: 3.0"),
+        "robots[0].mic_height_m",
+        "robot 'r1''s pair at 3 m is not below the 2.5 m ceiling",
+        id="pair-above-the-ceiling",
+    ),
+    pytest.param(
         edited("mic_spacing_m: 0.2", "mic_spacing_m: 0.2\n    wheels: 4"),
         "robots[0].wheels",
         "Extra inputs are not permitted",

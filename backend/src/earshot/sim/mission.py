@@ -178,12 +178,13 @@ def _record(
     rate_hz = scenario.sample_rate_hz
     frames = round(leg.duration_s * rate_hz)
     pieces = _pieces(leg, frames, rate_hz)
-    mics_world_m = np.concatenate(
+    mics_plane_m = np.concatenate(
         [mic_positions_world(piece.pose, robot.mics_m) for piece in pieces]
     )
+    mics_world_m = np.column_stack([mics_plane_m, np.full(len(mics_plane_m), robot.mic_height_m)])
     heard = np.zeros((2, frames))
     for source in scenario.sources:
-        responses = propagation.responses((source.x_m, source.y_m), mics_world_m)
+        responses = propagation.responses((source.x_m, source.y_m, source.height_m), mics_world_m)
         history = max(response.history_frames for response in responses)
         duration_s = (history + frames + EDGE_FRAMES) / rate_hz
         signal = _rms(source.level_dbfs) * SIGNAL_KINDS[source.kind](rate_hz, duration_s, rng)
@@ -253,7 +254,9 @@ def _ego_noise(
     """
     rate_hz = scenario.sample_rate_hz
     free_field = FreeField(rate_hz, scenario.speed_of_sound_m_s)
-    responses = free_field.responses((ego.x_m, ego.y_m), np.array(robot.mics_m))
+    # On the body, at the pair's height: only the offset in the plane tells them apart.
+    mics_m = np.column_stack([np.array(robot.mics_m), np.zeros(2)])
+    responses = free_field.responses((ego.x_m, ego.y_m, 0.0), mics_m)
     history = max(response.history_frames for response in responses)
     duration_s = (history + frames + EDGE_FRAMES) / rate_hz
     noise = _rms(ego.fan_level_dbfs) * fan_hum(rate_hz, duration_s, rng, ego.fan_blade_pass_hz)

@@ -20,6 +20,8 @@ import scipy.signal
 from earshot.sim.freefield import fractional_delay
 
 FloatArray = npt.NDArray[np.float64]
+Point3 = tuple[float, float, float]
+"""A place in the room: x and y in the map frame, and the height above the floor, metres."""
 
 EDGE_FRAMES = 512
 """Extra signal kept around a slice, so that cutting it leaves no trace in what is heard."""
@@ -41,10 +43,11 @@ class Response(Protocol):
 class Propagation(Protocol):
     """The acoustics of a place: one response per microphone for a source."""
 
-    def responses(
-        self, source_m: tuple[float, float], mic_positions_m: FloatArray
-    ) -> Sequence[Response]:
-        """The responses from a source at `source_m` to each of (n, 2) microphone positions."""
+    def responses(self, source_m: Point3, mic_positions_m: FloatArray) -> Sequence[Response]:
+        """The responses from a source at `source_m` to each of (n, 3) microphone positions.
+
+        Positions are (x, y, height above the floor), metres.
+        """
         ...
 
 
@@ -90,12 +93,15 @@ class FreeField:
     sample_rate_hz: float
     speed_of_sound_m_s: float
 
-    def responses(
-        self, source_m: tuple[float, float], mic_positions_m: FloatArray
-    ) -> list[DirectPath]:
-        """The direct path from the source to each microphone: delay r/c, gain 1/r."""
-        offsets_m = np.asarray(mic_positions_m, dtype=np.float64).reshape(-1, 2) - source_m
-        distances_m = np.hypot(offsets_m[:, 0], offsets_m[:, 1])
+    def responses(self, source_m: Point3, mic_positions_m: FloatArray) -> list[DirectPath]:
+        """The direct path from the source to each microphone: delay r/c, gain 1/r.
+
+        r is the distance in space: a victim lying lower than the microphones is heard
+        from below, at a delay between them a little nearer the broadside's.
+        """
+        offsets_m = np.asarray(mic_positions_m, dtype=np.float64).reshape(-1, 3) - source_m
+        # hypot of hypot: at one height, the plane's distance to the last bit.
+        distances_m = np.hypot(np.hypot(offsets_m[:, 0], offsets_m[:, 1]), offsets_m[:, 2])
         if np.any(distances_m <= 0.0):
             raise ValueError(f"a source at {source_m} stands on a microphone")
         return [

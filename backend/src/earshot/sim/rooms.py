@@ -1,8 +1,8 @@
 """Reverberant rooms: a shoebox's impulse responses by the image-source method.
 
 pyroomacoustics renders the room in 3-D, with its floor and ceiling: microphones and
-sources all sit `LISTENING_HEIGHT_M` above the floor, so the geometry stays the plane
-the map is drawn in while floor and ceiling still reflect. Every surface absorbs alike.
+sources sit at their own heights above the floor (a robot's pair, a lying victim), and
+floor and ceiling reflect. Every surface absorbs alike.
 """
 
 from __future__ import annotations
@@ -15,12 +15,12 @@ from types import ModuleType
 import numpy as np
 import numpy.typing as npt
 
-from earshot.sim.propagation import ImpulseResponse
+from earshot.sim.propagation import ImpulseResponse, Point3
 
 FloatArray = npt.NDArray[np.float64]
 
-LISTENING_HEIGHT_M = 0.4
-"""Height of every microphone and source above the floor: a robot's pair, a lying victim."""
+PROBE_HEIGHT_M = 0.4
+"""Height above the floor of the probe source and microphone a room's decay is measured with."""
 
 MICS_PER_ROOM = 16
 """Microphones rendered together, sharing one image-source computation."""
@@ -51,17 +51,15 @@ class ReverberantRoom:
     sample_rate_hz: int
     speed_of_sound_m_s: float
 
-    def responses(
-        self, source_m: tuple[float, float], mic_positions_m: FloatArray
-    ) -> list[ImpulseResponse]:
-        """Impulse responses from a source to (n, 2) microphone positions, in the plane.
+    def responses(self, source_m: Point3, mic_positions_m: FloatArray) -> list[ImpulseResponse]:
+        """Impulse responses from a source to (n, 3) microphone positions (x, y, height).
 
         Sample 0 is the moment of emission; the direct path has gain 1/r, like the free
         field's, so a source's level means the same in both.
         """
         pra = _pyroomacoustics()
         early = pra.constants.get("frac_delay_length") // 2
-        mics = np.asarray(mic_positions_m, dtype=np.float64).reshape(-1, 2)
+        mics = np.asarray(mic_positions_m, dtype=np.float64).reshape(-1, 3)
         responses: list[ImpulseResponse] = []
         for first in range(0, mics.shape[0], MICS_PER_ROOM):
             batch = mics[first : first + MICS_PER_ROOM]
@@ -70,9 +68,7 @@ class ReverberantRoom:
             ]
         return responses
 
-    def _render(
-        self, pra: ModuleType, source_m: tuple[float, float], mics_m: FloatArray
-    ) -> list[FloatArray]:
+    def _render(self, pra: ModuleType, source_m: Point3, mics_m: FloatArray) -> list[FloatArray]:
         """Render the impulse responses to each microphone; they start a little early."""
         room = pra.ShoeBox(
             list(self.size_m),
@@ -81,9 +77,8 @@ class ReverberantRoom:
             max_order=self.max_order,
         )
         room.set_sound_speed(self.speed_of_sound_m_s)
-        room.add_source([*source_m, LISTENING_HEIGHT_M])
-        heights_m = np.full((mics_m.shape[0], 1), LISTENING_HEIGHT_M)
-        room.add_microphone_array(np.hstack([mics_m, heights_m]).T)
+        room.add_source(list(source_m))
+        room.add_microphone_array(mics_m.T)
         room.compute_rir()
         return [np.asarray(room.rir[mic][0], dtype=np.float64) for mic in range(mics_m.shape[0])]
 
@@ -111,8 +106,8 @@ def reverberant_room(
         absorption, max_order = pra.inverse_sabine(rt60_s, list(size_m), c=speed_of_sound_m_s)
     except ValueError as error:
         raise RoomError(f"{name} cannot reverberate for as little as {rt60_s:g} s") from error
-    source_m = (0.3 * size_m[0], 0.4 * size_m[1])
-    probe_mic_m = np.array([[0.7 * size_m[0], 0.65 * size_m[1]]])
+    source_m = (0.3 * size_m[0], 0.4 * size_m[1], PROBE_HEIGHT_M)
+    probe_mic_m = np.array([[0.7 * size_m[0], 0.65 * size_m[1], PROBE_HEIGHT_M]])
     for _ in range(CALIBRATION_ROUNDS):
         room = ReverberantRoom(
             size_m, rt60_s, float(absorption), int(max_order), sample_rate_hz, speed_of_sound_m_s

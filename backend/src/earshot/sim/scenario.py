@@ -27,6 +27,10 @@ SourceKind = Literal["voice", "knocking", "whistle", "beeper", "broadband"]
 Point = tuple[float, float]
 Extent = Annotated[float, Field(gt=0, le=100)]
 
+LISTENING_HEIGHT_M = 0.4
+"""Height above the floor of a source and of a robot's pair unless a scenario says: a
+lying victim's mouth, a small robot's microphones."""
+
 SOURCE_WALL_CLEARANCE_M = 0.1
 """A source stands at least this far inside the room's outer walls."""
 
@@ -106,6 +110,12 @@ class Source(BaseModel):
     kind: SourceKind = Field(description="What it sounds like: a signal of sim.signals.")
     x_m: float = Field(description="Position x in the map frame, metres.")
     y_m: float = Field(description="Position y in the map frame, metres.")
+    height_m: float = Field(
+        LISTENING_HEIGHT_M,
+        gt=0.0,
+        le=20.0,
+        description="Height above the floor the sound comes from (a lying victim's mouth), m.",
+    )
     level_dbfs: float = Field(
         ge=-120.0,
         le=0.0,
@@ -217,6 +227,9 @@ class Robot(BaseModel):
     id: str = Field(min_length=1, description="Robot id, unique within the scenario.")
     mic_spacing_m: float = Field(
         gt=0.02, le=0.5, description="Distance between the two microphones, m."
+    )
+    mic_height_m: float = Field(
+        LISTENING_HEIGHT_M, gt=0.0, le=5.0, description="Height of the pair above the floor, m."
     )
     start_s: float = Field(0.0, description="Robot-clock time the route starts, s.")
     drive_speed_m_s: float = Field(0.3, gt=0.0, le=2.0, description="Speed between legs, m/s.")
@@ -358,6 +371,24 @@ def _first_geometry_problem(scenario: Scenario) -> tuple[str, str] | None:
                     f"sources[{number}]",
                     f"source {source.id!r} at ({source.x_m:g}, {source.y_m:g}) is not inside "
                     f"{_named(room)} (at least {SOURCE_WALL_CLEARANCE_M:g} m from its walls)",
+                )
+            )
+    for number, source in enumerate(scenario.sources):
+        if source.height_m >= room.height_m:
+            problems.append(
+                (
+                    f"sources[{number}].height_m",
+                    f"source {source.id!r} at {source.height_m:g} m is not below the"
+                    f" {room.height_m:g} m ceiling",
+                )
+            )
+    for number, robot in enumerate(scenario.robots):
+        if robot.mic_height_m >= room.height_m:
+            problems.append(
+                (
+                    f"robots[{number}].mic_height_m",
+                    f"robot {robot.id!r}'s pair at {robot.mic_height_m:g} m is not below the"
+                    f" {room.height_m:g} m ceiling",
                 )
             )
     if scenario.noise.snr_db is not None and not scenario.sources:

@@ -12,7 +12,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-from earshot.sim.scenario import SourceKind
+from earshot.sim.scenario import LISTENING_HEIGHT_M, SourceKind
 
 TRUTH_FORMAT = "earshot-truth/1"
 TRUTH_FILE = "truth.json"
@@ -30,6 +30,9 @@ class TruthSource(BaseModel):
     kind: SourceKind = Field(description="What it sounded like.")
     x_m: float = Field(description="Position x in the map frame, metres.")
     y_m: float = Field(description="Position y in the map frame, metres.")
+    height_m: float = Field(
+        LISTENING_HEIGHT_M, description="Height above the floor it sounded from, metres."
+    )
     level_dbfs: float = Field(description="RMS level while sounding, 1 m away, dBFS.")
 
 
