@@ -191,6 +191,28 @@ class Parameters(BaseModel):
         ),
         json_schema_extra=_unit("µs"),
     )
+    microphone_height_m: float = Field(
+        0.4,
+        title="Microphone height",
+        ge=0.0,
+        le=5.0,
+        description="Height of the robots' microphone pairs above the floor.",
+        json_schema_extra=_unit("m"),
+    )
+    source_height_m: float = Field(
+        0.4,
+        title="Source height",
+        ge=0.0,
+        le=5.0,
+        description=(
+            "Height above the floor the map looks for sources at (a lying victim's mouth)."
+            " Off the pairs' height, a source r away is heard at r / √(r² + Δh²) of the lag"
+            " a level one would make: nearer the broadside, the more so the nearer it is."
+            " The log-odds and soft models and the candidates ask it; the paper's model"
+            " stays level, as the paper has it."
+        ),
+        json_schema_extra=_unit("m"),
+    )
     ego_poses_min: int = Field(
         3,
         title="Ego-noise poses",
@@ -409,6 +431,11 @@ class Parameters(BaseModel):
         ),
         json_schema_extra=_unit(""),
     )
+
+    @property
+    def source_height_offset_m(self) -> float:
+        """How far above the microphone pairs the map looks for sources (below: negative)."""
+        return self.source_height_m - self.microphone_height_m
 
     @model_validator(mode="after")
     def _band_is_ordered(self) -> Parameters:

@@ -64,6 +64,8 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
       'sector_width_rad',
       'focus_half_angle_rad',
       'lag_uncertainty_us',
+      'microphone_height_m',
+      'source_height_m',
       'reliable_range_m',
       'delta',
       'value_min',

@@ -112,6 +112,30 @@ class PairGeometry:
         """The lag a far-field source in this robot-frame direction produces."""
         return self.max_lag_samples * math.cos(direction_rad - self.axis_rad)
 
+    def lag_samples_of_place(self, x_m: float, y_m: float, height_offset_m: float = 0.0) -> float:
+        """The lag a source at (x, y) makes, `height_offset_m` above the pair (below: < 0).
+
+        The pair's axis is level: of the way to a source above or below it, only the
+        level part (`elevation_factor` of it) lies along the axis.
+        """
+        dx, dy = x_m - self.center_m[0], y_m - self.center_m[1]
+        lag = self.lag_samples_of_direction(math.atan2(dy, dx))
+        return lag * float(elevation_factor(math.hypot(dx, dy), height_offset_m))
+
+
+def elevation_factor(range_m: npt.ArrayLike, height_offset_m: float) -> FloatArray:
+    """The share of a level pair's lag a source Δh off its height keeps: r / √(r² + Δh²).
+
+    A victim lying 0.3 m below a robot's pair and 1 m from it is heard 17° below the
+    level, at 96 % of the lag a source at the pair's height would make there; at 3 m,
+    at 99.5 %. 1 where Δh is 0 (at any range) and 0 at the pair's own place otherwise.
+    """
+    ranges_m = np.asarray(range_m, dtype=np.float64)
+    if height_offset_m == 0.0:
+        return np.ones_like(ranges_m)
+    factor: FloatArray = ranges_m / np.hypot(ranges_m, height_offset_m)
+    return factor
+
 
 def integer_lag_reach(max_lag_samples: float) -> int:
     """The smallest integer lag L at or beyond the largest real delay k.

@@ -18,6 +18,7 @@ import numpy.typing as npt
 import scipy.ndimage
 import scipy.optimize
 
+from earshot.dsp.geometry import elevation_factor
 from earshot.dsp.phase_kernel import tone_trough_ratio, voting_alpha
 from earshot.fusion.corroboration import Corroboration, corroborated
 from earshot.fusion.footprint import LagTable, lag_table
@@ -335,14 +336,11 @@ def triangulated(region: Region, looks: list[Measurement], params: Parameters) -
     if len(bearings) < max(params.hits_min, 2):
         return region
 
+    height_offset_m = params.source_height_offset_m
+
     def lag_errors_us(point: npt.NDArray[np.float64]) -> list[float]:
         return [
-            (
-                pair.lag_samples_of_direction(
-                    math.atan2(point[1] - pair.center_m[1], point[0] - pair.center_m[0])
-                )
-                - lag
-            )
+            (pair.lag_samples_of_place(point[0], point[1], height_offset_m) - lag)
             * 1e6
             / pair.sample_rate_hz
             for pair, lag in bearings
@@ -462,7 +460,11 @@ class HearingIndex:
         self._grow()
         t_s, cx, cy, axis, k, table_index, robot_index = self._arrays
         dx, dy = x_m - cx, y_m - cy
-        lag = k * np.cos(np.arctan2(dy, dx) - axis)
+        lag = (
+            k
+            * np.cos(np.arctan2(dy, dx) - axis)
+            * elevation_factor(np.hypot(dx, dy), self.params.source_height_offset_m)
+        )
         sector = np.full(lag.shape, -2, dtype=np.int64)
         for index, table in self._tables.values():
             mine = table_index == index

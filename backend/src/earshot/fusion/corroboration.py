@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from earshot.dsp.geometry import elevation_factor
 from earshot.fusion.measurement import Measurement
 from earshot.fusion.sensor_models import silent, zone_half_width_samples
 from earshot.params import Parameters
@@ -201,8 +202,10 @@ def _heard(
     # Most poses of a long mission lie beyond D of any one place: the rest is theirs only.
     near = np.flatnonzero(np.hypot(x_m - place[:, 0], y_m - place[:, 1]) <= params.reliable_range_m)
     cx, cy, axis, k, max_integer_lag = place[near].T
-    lag = k * np.cos(np.arctan2(y_m - cy, x_m - cx) - axis)
-    covering = np.abs(lag) <= k * math.sin(params.focus_half_angle_rad)
+    level_lag = k * np.cos(np.arctan2(y_m - cy, x_m - cx) - axis)
+    covering = np.abs(level_lag) <= k * math.sin(params.focus_half_angle_rad)
+    # The lag a source there makes, off the pairs' height: what each pose heard it at.
+    lag = level_lag * elevation_factor(np.hypot(x_m - cx, y_m - cy), params.source_height_offset_m)
     # The evidence at the place's lag, interpolated between the integer lags around it.
     position = np.clip(lag + max_integer_lag, 0.0, 2.0 * max_integer_lag)
     below = np.minimum(np.floor(position), np.maximum(2.0 * max_integer_lag - 1.0, 0.0))

@@ -27,6 +27,7 @@ Models:
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -35,7 +36,7 @@ import numpy as np
 import numpy.typing as npt
 
 from earshot.compiled import compiled
-from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.geometry import PairGeometry, elevation_factor
 from earshot.dsp.sectors import in_focus
 from earshot.fusion.footprint import HIT, RANGE_BINS, LagTable, bins_within
 from earshot.fusion.measurement import Measurement
@@ -123,8 +124,21 @@ def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) 
     towards the pair's axis, where one lag spans many degrees, the zone widens, and
     widens more on the axis's side, as the lag-to-angle map does. Each
     peak's zone is one run of table entries (see `LagTable.entries_within`), all of
-    them found in one compiled call (`centred_runs`).
+    them found in one compiled call (`centred_runs`). With sources looked for off the
+    pairs' height (`Parameters.source_height_offset_m`), a cell's lag shrinks with its
+    range (`geometry.elevation_factor`), and the zone bends: `elevated_runs`.
     """
+    height_offset_m = params.source_height_offset_m
+    if height_offset_m != 0.0:
+        return elevated_runs(
+            np.array(measurement.peak_lags_samples, dtype=np.float64),
+            table.fine_lag_samples,
+            table.geometry.max_lag_samples,
+            params.focus_half_angle_rad,
+            lag_uncertainty_samples(table.geometry, params),
+            params.sector_width_rad,
+            range_bin_elevation(params.reliable_range_m, height_offset_m),
+        )
     return centred_runs(
         np.array(measurement.peak_lags_samples, dtype=np.float64),
         table.fine_lag_samples,
@@ -161,6 +175,56 @@ def centred_runs(
             runs[found, 1] = past_last * (RANGE_BINS + 1)
             found += 1
     return runs[:found]
+
+
+@compiled
+def elevated_runs(
+    lags_samples: npt.NDArray[np.float64],
+    fine_lag_samples: npt.NDArray[np.float64],
+    max_lag_samples: float,
+    focus_half_angle_rad: float,
+    lag_uncertainty_samples: float,
+    sector_width_rad: float,
+    range_factors: npt.NDArray[np.float64],
+) -> Runs:
+    """The runs of entries of the in-focus lags' centred zones, off the pairs' height.
+
+    As `centred_runs`, but the entry of fine lag bin f at range bin b lies in a peak's
+    zone when `fine_lag_samples[f] · range_factors[b]` (the lag a source there makes)
+    is within the zone's half width of the peak's. The factors grow with the range, so
+    a fine bin's entries in the zone are one run of range bins, those whose factor lies
+    between the zone's edges over the bin's lag: two binary searches.
+    """
+    per_fine = RANGE_BINS + 1
+    runs = np.empty((lags_samples.size * fine_lag_samples.size, 2), dtype=np.intp)
+    found = 0
+    for lag in lags_samples:
+        theta = math.asin(max(-1.0, min(1.0, lag / max_lag_samples)))
+        if abs(theta) > focus_half_angle_rad:
+            continue
+        half_sector = max_lag_samples * math.cos(theta) * sector_width_rad / 2
+        half_width = max(lag_uncertainty_samples, half_sector)
+        for fine in range(fine_lag_samples.size):
+            level = fine_lag_samples[fine]
+            if level == 0.0:
+                continue  # no fine bin is centred on 0: they lie a quarter lag apart
+            edges = ((lag - half_width) / level, (lag + half_width) / level)
+            first = np.searchsorted(range_factors, min(edges), side="left")
+            past_last = np.searchsorted(range_factors, max(edges), side="right")
+            if first < past_last:
+                runs[found, 0] = fine * per_fine + first
+                runs[found, 1] = fine * per_fine + past_last
+                found += 1
+    return runs[:found]
+
+
+@functools.lru_cache(maxsize=32)
+def range_bin_elevation(range_m: float, height_offset_m: float) -> npt.NDArray[np.float64]:
+    """`elevation_factor` at the centre of each of the table's range bins over 0 … D."""
+    centres_m = (np.arange(RANGE_BINS) + 0.5) * (range_m / RANGE_BINS)
+    factors = elevation_factor(centres_m, height_offset_m)
+    factors.setflags(write=False)
+    return factors
 
 
 def lag_uncertainty_samples(geometry: PairGeometry, params: Parameters) -> float:
@@ -208,8 +272,7 @@ def zone_residuals(
     in 132 without).
     """
     pair = measurement.pair
-    cx, cy = pair.center_m
-    lag_point = pair.lag_samples_of_direction(math.atan2(y_m - cy, x_m - cx))
+    lag_point = pair.lag_samples_of_place(x_m, y_m, params.source_height_offset_m)
     holding = {}
     for index, lag in enumerate(measurement.peak_lags_samples):
         residual = abs(lag_point - lag) / zone_half_width_samples(pair, lag, params)
@@ -338,7 +401,11 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
         delta = np.where(covered, miss, 0.0).astype(np.float32)
         return Change(delta, table.covered_flags.copy(), False)
     max_lag = table.geometry.max_integer_lag
-    evidence = np.interp(table.lag_samples, np.arange(-max_lag, max_lag + 1), measurement.evidence)
+    evidence = np.interp(
+        made_lags(table, params.source_height_offset_m),
+        np.arange(-max_lag, max_lag + 1),
+        measurement.evidence,
+    )
     significance = evidence / max(measurement.noise_deviation, 1e-12)
     belief = np.clip(
         params.soft_gain * (significance - params.soft_zero), miss, logit(params.hit_probability)
@@ -348,6 +415,34 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     delta += np.float32(0.0)  # a belief of -0 (or rounding to it) becomes 0: see `Change`
     hit = covered & (delta > 0)
     return Change(delta, table.covered_flags | hit, bool(hit.any()))
+
+
+_MADE_LAGS: dict[tuple[int, float], tuple[LagTable, npt.NDArray[np.float64]]] = {}
+"""`made_lags` per table (by identity) and height offset, and the table."""
+
+
+def made_lags(table: LagTable, height_offset_m: float) -> npt.NDArray[np.float64]:
+    """The lag a source in each entry's cells makes: its level lag, less off the height.
+
+    Made once per table and offset, and kept read-only.
+    """
+    if height_offset_m == 0.0:
+        return table.lag_samples
+    cached = _MADE_LAGS.get((id(table), height_offset_m))
+    if cached is not None and cached[0] is table:
+        return cached[1]
+    ranges_m = np.divide(
+        1.0,
+        table.inverse_range_per_m,
+        where=table.inverse_range_per_m > 0,
+        out=np.zeros_like(table.inverse_range_per_m),
+    )
+    made: npt.NDArray[np.float64] = table.lag_samples * elevation_factor(ranges_m, height_offset_m)
+    made.setflags(write=False)
+    if len(_MADE_LAGS) >= 128:
+        _MADE_LAGS.clear()
+    _MADE_LAGS[(id(table), height_offset_m)] = (table, made)
+    return made
 
 
 def _paper_bounds(params: Parameters) -> tuple[float, float]:
