@@ -22,7 +22,8 @@ and written apart, accuracy-<HZ>hz.json): robots' recorders run at 16 or 44.1 kH
 often as at 48 kHz, and what the estimator and the map count in samples must not
 depend on it. With ``--random-rooms N`` N rooms drawn at random (see `random_rooms`,
 seeds from ``--rooms-seed``) are scored too, pooled in a table of their own: geometry
-no default was chosen on.
+no default was chosen on; with ``--lying-victims`` their victims lie below the robots'
+pairs (cached apart, in random-rooms-lying/).
 """
 
 from __future__ import annotations
@@ -111,6 +112,11 @@ def main() -> None:
     )
     parser.add_argument("--rooms-seed", type=int, default=0, help="the first random room's seed")
     parser.add_argument(
+        "--lying-victims",
+        action="store_true",
+        help="the random rooms' victims lie below the robots' pairs (see random_rooms.py)",
+    )
+    parser.add_argument(
         "--set",
         dest="settings",
         action="append",
@@ -153,10 +159,12 @@ def main() -> None:
             f"{len(draws)} scenario draws simulated (or cached) and scored in "
             f"{time.perf_counter() - started:.0f} s"
         )
-        rooms_dir = args.out / "random-rooms"
+        rooms_dir = args.out / ("random-rooms-lying" if args.lying_victims else "random-rooms")
         rooms = []
         if args.random_rooms:
-            rooms = write_random_rooms(args.rooms_seed, args.random_rooms, rooms_dir / "scenarios")
+            rooms = write_random_rooms(
+                args.rooms_seed, args.random_rooms, rooms_dir / "scenarios", args.lying_victims
+            )
         room_jobs = [(path, rooms_dir / "bundles", 0, None) for path in rooms]
         room_scores = simulated_and_scored(pool, room_jobs, models, settings)
     own = [entry for entry in scores if entry.seed_offset == args.seed_offset]
@@ -181,12 +189,14 @@ def main() -> None:
         }
     if room_scores:
         last = args.rooms_seed + args.random_rooms - 1
+        lying = ", victims lying below the pairs" if args.lying_victims else ""
         title = (
             f"Random rooms: {args.random_rooms} rooms drawn at random (seeds"
-            f" {args.rooms_seed} … {last}), whose geometry no default was chosen on"
+            f" {args.rooms_seed} … {last}{lying}), whose geometry no default was chosen on"
         )
         document["random_rooms"] = {
             "seeds": [args.rooms_seed, last],
+            "lying_victims": args.lying_victims,
             **pooled_section(console, room_scores, models, title),
         }
     args.out.mkdir(parents=True, exist_ok=True)

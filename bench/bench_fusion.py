@@ -12,7 +12,9 @@ old synthetic windows that claim peaks their evidence does not hold (see `missio
 Then what bounds the rate: per pose of the moving robot, the time in the compiled
 per-cell kernel (its calls replayed alone) and the time in Python around it. And what
 corroborating a candidate against every pose of the re-fused mission costs
-(`fusion.corroboration`, once per candidate at every candidate refresh).
+(`fusion.corroboration`, once per candidate at every candidate refresh). With
+``--set NAME=VALUE`` every model runs with that parameter too (``source_height_m=0.1``:
+the bent zones of victims lying below the pairs).
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from earshot.fusion import fuse
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
-from earshot.params import Parameters
+from earshot.params import ParameterError, Parameters, with_overrides
 
 GRID = GridGeometry(0.0, 0.0, 0.05, 800, 800)
 RANGE_M = 5.0
@@ -216,7 +218,20 @@ def main() -> None:
     parser.add_argument(
         "--models", default="paper,log-odds,soft", help="comma-separated sensor models"
     )
+    parser.add_argument(
+        "--set",
+        dest="settings",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a parameter for every model (repeatable), as `earshot replay --set` takes it,"
+        " e.g. source_height_m=0.1 to time the zones of sources off the pairs' height",
+    )
     args = parser.parse_args()
+    try:
+        with_overrides(Parameters(), args.settings)
+    except ParameterError as error:
+        parser.error(str(error))
     console = Console()
     rate_count = 4_000 if args.quick else 20_000
     refuse_count = 20_000 if args.quick else 100_000
@@ -238,7 +253,10 @@ def main() -> None:
         stop_and_listen = mission(refuse_count, 8, held=held)
         moving = mission(rate_count // 4, 1, seed=2, held=held)
         for model in args.models.split(","):
-            params = Parameters(sensor_model=model, reliable_range_m=RANGE_M)  # type: ignore[arg-type]
+            params = with_overrides(
+                Parameters(sensor_model=model, reliable_range_m=RANGE_M),  # type: ignore[arg-type]
+                args.settings,
+            )
             # Warm the caches and compile the kernels (or load them from numba's cache).
             fuse_seconds(stop_and_listen[:800], params)
             stop_rate = rate_count / fuse_seconds(stop_and_listen[:rate_count], params)

@@ -17,6 +17,10 @@ too, within what a rescue arena holds:
 - recorded at 48 kHz (seven in ten), 44.1 or 16 kHz, over a noise floor of
   −75 … −66 dBFS.
 
+With ``lying``, the same rooms' victims lie 0.05–0.3 m above the floor and the robots'
+pairs stand 0.35–0.6 m up (a stream of draws of their own), where otherwise all sit at
+the scenario's one default height.
+
 The tier says what the room is like: ``random: free field`` (one source, no echoes),
 ``random: reverberant`` (one source) or ``random: several sources``.
 """
@@ -36,10 +40,19 @@ KINDS: tuple[SourceKind, ...] = ("voice", "knocking", "whistle", "beeper", "broa
 WALL_MARGIN_M = 0.5
 SOURCE_SPACING_MIN_M = 1.5
 ROBOT_SOURCE_MIN_M = 0.8
+LYING_SOURCE_HEIGHTS_M = (0.05, 0.3)
+"""A lying victim's mouth above the floor, metres (drawn uniformly)."""
+LYING_PAIR_HEIGHTS_M = (0.35, 0.6)
+"""A rescue robot's microphone pair above the floor, metres (drawn uniformly)."""
 
 
-def random_scenario(seed: int) -> Scenario:
-    """The scenario of the random room `seed` (the same seed, the same room)."""
+def random_scenario(seed: int, lying: bool = False) -> Scenario:
+    """The scenario of the random room `seed` (the same seed, the same room).
+
+    `lying`: the same room, its victims lying (`LYING_SOURCE_HEIGHTS_M` above the
+    floor) below the robots' pairs (`LYING_PAIR_HEIGHTS_M`); else all at the scenario's
+    one default height.
+    """
     rng = np.random.default_rng([seed, 0xEA25])
     width_m, depth_m = float(rng.uniform(6.0, 12.0)), float(rng.uniform(5.0, 10.0))
     rt60_s = 0.0 if rng.random() < 0.25 else float(rng.uniform(0.25, 0.8))
@@ -77,6 +90,12 @@ def random_scenario(seed: int) -> Scenario:
     else:
         tier = "random: free field" if rt60_s == 0.0 else "random: reverberant"
     rate_hz = int(rng.choice([48000, 44100, 16000], p=[0.7, 0.15, 0.15]))
+    if lying:
+        heights = np.random.default_rng([seed, 0x4E16])  # a stream of its own: the same room
+        for source in sources:
+            source["height_m"] = round(float(heights.uniform(*LYING_SOURCE_HEIGHTS_M)), 2)
+        for robot in robots:
+            robot["mic_height_m"] = round(float(heights.uniform(*LYING_PAIR_HEIGHTS_M)), 2)
     return Scenario.model_validate(
         {
             "name": f"random-room-{seed}",
@@ -96,8 +115,12 @@ def random_scenario(seed: int) -> Scenario:
     )
 
 
-def write_random_rooms(first_seed: int, count: int, directory: Path) -> list[Path]:
+def write_random_rooms(
+    first_seed: int, count: int, directory: Path, lying: bool = False
+) -> list[Path]:
     """Write the scenario files of rooms `first_seed` … `first_seed + count - 1`.
+
+    With `lying`, their victims lie below the robots' pairs (see `random_scenario`).
 
     Each is written as YAML, as a scenario file of the suite is, and read back through
     `load_scenario` (so it is one `earshot simulate` takes); a file that already holds
@@ -106,7 +129,7 @@ def write_random_rooms(first_seed: int, count: int, directory: Path) -> list[Pat
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     for seed in range(first_seed, first_seed + count):
-        scenario = random_scenario(seed)
+        scenario = random_scenario(seed, lying)
         fields = scenario.model_dump(mode="json", exclude_defaults=True)
         text = yaml.safe_dump(fields, sort_keys=False)
         path = directory / f"{scenario.name}.yaml"
