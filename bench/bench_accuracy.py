@@ -53,11 +53,12 @@ from rich.table import Table
 
 import earshot
 from earshot.audio.bundle import open_bundle
-from earshot.params import ParameterError, Parameters, SensorModelName, with_overrides
+from earshot.params import Parameters, SensorModelName, with_overrides
 from earshot.replay import replay_bundle
 from earshot.sim.mission import simulate_to_bundle
 from earshot.sim.scenario import load_scenario
 from earshot.sim.truth import TRUTH_FILE, read_truth
+from parameter_settings import add_settings_option, checked_settings
 from random_rooms import write_random_rooms
 
 REPO = Path(__file__).resolve().parents[1]
@@ -116,19 +117,9 @@ def main() -> None:
         action="store_true",
         help="the random rooms' victims lie below the robots' pairs (see random_rooms.py)",
     )
-    parser.add_argument(
-        "--set",
-        dest="settings",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a parameter for every model (repeatable), as `earshot replay --set` takes it",
-    )
+    add_settings_option(parser)
     args = parser.parse_args()
-    try:
-        with_overrides(Parameters(), args.settings)
-    except ParameterError as error:
-        parser.error(str(error))
+    checked_settings(parser, args)
     models = [name.strip() for name in args.models.split(",") if name.strip()]
     unknown = [model for model in models if model not in MODELS]
     if unknown or not models:

@@ -38,7 +38,8 @@ from earshot.fusion import fuse
 from earshot.fusion.fuse import Fusion
 from earshot.fusion.grid import GridGeometry
 from earshot.fusion.measurement import Measurement
-from earshot.params import ParameterError, Parameters, with_overrides
+from earshot.params import Parameters, with_overrides
+from parameter_settings import add_settings_option, checked_settings
 
 GRID = GridGeometry(0.0, 0.0, 0.05, 800, 800)
 RANGE_M = 5.0
@@ -218,20 +219,9 @@ def main() -> None:
     parser.add_argument(
         "--models", default="paper,log-odds,soft", help="comma-separated sensor models"
     )
-    parser.add_argument(
-        "--set",
-        dest="settings",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="a parameter for every model (repeatable), as `earshot replay --set` takes it,"
-        " e.g. source_height_m=0.1 to time the zones of sources off the pairs' height",
-    )
+    add_settings_option(parser, "source_height_m=0.1 (the zones of victims below the pairs)")
     args = parser.parse_args()
-    try:
-        with_overrides(Parameters(), args.settings)
-    except ParameterError as error:
-        parser.error(str(error))
+    checked_settings(parser, args)
     console = Console()
     rate_count = 4_000 if args.quick else 20_000
     refuse_count = 20_000 if args.quick else 100_000

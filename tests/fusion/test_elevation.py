@@ -181,7 +181,7 @@ def test_a_simulated_lying_victim_is_placed_with_the_pairs_height_known(tmp_path
     assert errors_m["level"] > 0.1
 
 
-@pytest.mark.parametrize("height_offset_m", [-0.45, -0.1, 0.3])
+@pytest.mark.parametrize("height_offset_m", [-0.45, -0.1, 0.0, 0.3])
 def test_the_bent_zones_runs_are_the_entries_within_the_zone_entry_by_entry(
     height_offset_m: float,
 ) -> None:

@@ -126,19 +126,10 @@ def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) 
     peak's zone is one run of table entries (see `LagTable.entries_within`), all of
     them found in one compiled call (`centred_runs`). With sources looked for off the
     pairs' height (`Parameters.source_height_offset_m`), a cell's lag shrinks with its
-    range (`geometry.elevation_factor`), and the zone bends: `elevated_runs`.
+    range (`geometry.elevation_factor`), and the zone bends towards the broadside near
+    the pair.
     """
     height_offset_m = params.source_height_offset_m
-    if height_offset_m != 0.0:
-        return elevated_runs(
-            np.array(measurement.peak_lags_samples, dtype=np.float64),
-            table.fine_lag_samples,
-            table.geometry.max_lag_samples,
-            params.focus_half_angle_rad,
-            lag_uncertainty_samples(table.geometry, params),
-            params.sector_width_rad,
-            range_bin_elevation(params.reliable_range_m, height_offset_m),
-        )
     return centred_runs(
         np.array(measurement.peak_lags_samples, dtype=np.float64),
         table.fine_lag_samples,
@@ -146,7 +137,14 @@ def centred_zone(measurement: Measurement, table: LagTable, params: Parameters) 
         params.focus_half_angle_rad,
         lag_uncertainty_samples(table.geometry, params),
         params.sector_width_rad,
+        range_bin_elevation(params.reliable_range_m, height_offset_m)
+        if height_offset_m != 0.0
+        else _LEVEL,
     )
+
+
+_LEVEL = np.zeros(0)
+"""No range factors: sources are looked for at the pairs' height."""
 
 
 @compiled
@@ -157,46 +155,23 @@ def centred_runs(
     focus_half_angle_rad: float,
     lag_uncertainty_samples: float,
     sector_width_rad: float,
+    range_factors: npt.NDArray[np.float64],
 ) -> Runs:
     """The runs of entries of the in-focus lags' centred zones (`centred_zone`).
 
     The formulas of `PairGeometry.angle_from_broadside_rad`, `in_focus`,
-    `zone_half_width_samples` and `LagTable.entries_within`, compiled.
-    """
-    runs = np.empty((lags_samples.size, 2), dtype=np.intp)
-    found = 0
-    for lag in lags_samples:
-        theta = math.asin(max(-1.0, min(1.0, lag / max_lag_samples)))
-        if abs(theta) <= focus_half_angle_rad:
-            half_sector = max_lag_samples * math.cos(theta) * sector_width_rad / 2
-            half_width = max(lag_uncertainty_samples, half_sector)
-            first, past_last = bins_within(fine_lag_samples, lag, half_width)
-            runs[found, 0] = first * (RANGE_BINS + 1)
-            runs[found, 1] = past_last * (RANGE_BINS + 1)
-            found += 1
-    return runs[:found]
-
-
-@compiled
-def elevated_runs(
-    lags_samples: npt.NDArray[np.float64],
-    fine_lag_samples: npt.NDArray[np.float64],
-    max_lag_samples: float,
-    focus_half_angle_rad: float,
-    lag_uncertainty_samples: float,
-    sector_width_rad: float,
-    range_factors: npt.NDArray[np.float64],
-) -> Runs:
-    """The runs of entries of the in-focus lags' centred zones, off the pairs' height.
-
-    As `centred_runs`, but the entry of fine lag bin f at range bin b lies in a peak's
-    zone when `fine_lag_samples[f] · range_factors[b]` (the lag a source there makes)
-    is within the zone's half width of the peak's. The factors grow with the range, so
-    a fine bin's entries in the zone are one run of range bins, those whose factor lies
-    between the zone's edges over the bin's lag: two binary searches.
+    `zone_half_width_samples` and `LagTable.entries_within`, compiled. With no
+    `range_factors` (sources at the pairs' height), a zone is one run of whole fine lag
+    bins. With them (`range_bin_elevation`, off the height), the entry of fine lag bin
+    f at range bin b lies in a peak's zone when `fine_lag_samples[f] · range_factors[b]`
+    (the lag a source there makes) is within the zone's half width of the peak's; the
+    factors grow with the range, so a fine bin's entries in the zone are one run of
+    range bins, those whose factor lies between the zone's edges over the bin's lag:
+    two binary searches.
     """
     per_fine = RANGE_BINS + 1
-    runs = np.empty((lags_samples.size * fine_lag_samples.size, 2), dtype=np.intp)
+    bent = range_factors.size > 0
+    runs = np.empty((lags_samples.size * (fine_lag_samples.size if bent else 1), 2), np.intp)
     found = 0
     for lag in lags_samples:
         theta = math.asin(max(-1.0, min(1.0, lag / max_lag_samples)))
@@ -204,6 +179,12 @@ def elevated_runs(
             continue
         half_sector = max_lag_samples * math.cos(theta) * sector_width_rad / 2
         half_width = max(lag_uncertainty_samples, half_sector)
+        if not bent:
+            first, past_last = bins_within(fine_lag_samples, lag, half_width)
+            runs[found, 0] = first * per_fine
+            runs[found, 1] = past_last * per_fine
+            found += 1
+            continue
         for fine in range(fine_lag_samples.size):
             level = fine_lag_samples[fine]
             if level == 0.0:

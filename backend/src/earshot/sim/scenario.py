@@ -374,28 +374,25 @@ def _first_geometry_problem(scenario: Scenario) -> tuple[str, str] | None:
                 )
             )
     for number, source in enumerate(scenario.sources):
-        if source.height_m >= room.height_m:
-            problems.append(
-                (
-                    f"sources[{number}].height_m",
-                    f"source {source.id!r} at {source.height_m:g} m is not below the"
-                    f" {room.height_m:g} m ceiling",
-                )
-            )
+        problems += _under_the_ceiling(
+            f"sources[{number}].height_m", f"source {source.id!r}", source.height_m, room
+        )
     for number, robot in enumerate(scenario.robots):
-        if robot.mic_height_m >= room.height_m:
-            problems.append(
-                (
-                    f"robots[{number}].mic_height_m",
-                    f"robot {robot.id!r}'s pair at {robot.mic_height_m:g} m is not below the"
-                    f" {room.height_m:g} m ceiling",
-                )
-            )
+        problems += _under_the_ceiling(
+            f"robots[{number}].mic_height_m", f"robot {robot.id!r}'s pair", robot.mic_height_m, room
+        )
     if scenario.noise.snr_db is not None and not scenario.sources:
         problems.append(("noise.snr_db", "an SNR needs a source to measure it against"))
     for number, robot in enumerate(scenario.robots):
         problems += _route_problems(scenario, robot, f"robots[{number}]")
     return problems[0] if problems else None
+
+
+def _under_the_ceiling(path: str, what: str, height_m: float, room: Room) -> list[tuple[str, str]]:
+    """The problem of something at `height_m` at or above the room's ceiling, if it is."""
+    if height_m < room.height_m:
+        return []
+    return [(path, f"{what} at {height_m:g} m is not below the {room.height_m:g} m ceiling")]
 
 
 def _inside(room: Room, x_m: float, y_m: float, clearance_m: float) -> bool:
