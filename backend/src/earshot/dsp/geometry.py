@@ -120,6 +120,8 @@ class PairGeometry:
         """
         dx, dy = x_m - self.center_m[0], y_m - self.center_m[1]
         lag = self.lag_samples_of_direction(math.atan2(dy, dx))
+        if height_offset_m == 0.0:  # level: explaining away asks this for every look
+            return lag
         return lag * float(elevation_factor(math.hypot(dx, dy), height_offset_m))
 
 

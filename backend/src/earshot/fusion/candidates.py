@@ -460,16 +460,17 @@ class HearingIndex:
         self._grow()
         t_s, cx, cy, axis, k, table_index, robot_index = self._arrays
         dx, dy = x_m - cx, y_m - cy
+        ranges_m = np.hypot(dx, dy)
         lag = (
             k
             * np.cos(np.arctan2(dy, dx) - axis)
-            * elevation_factor(np.hypot(dx, dy), self.params.source_height_offset_m)
+            * elevation_factor(ranges_m, self.params.source_height_offset_m)
         )
         sector = np.full(lag.shape, -2, dtype=np.int64)
         for index, table in self._tables.values():
             mine = table_index == index
             sector[mine] = table.sectors.sector_of_lags(lag[mine])
-        heard = (np.hypot(dx, dy) <= self.params.reliable_range_m) & (
+        heard = (ranges_m <= self.params.reliable_range_m) & (
             self._sector_array == sector[:, np.newaxis]
         ).any(axis=1)
         times = t_s[heard]

@@ -200,12 +200,13 @@ def _heard(
 ) -> Corroboration:
     """Who of the rows cover the place (x, y), who heard it, and how loud it was there."""
     # Most poses of a long mission lie beyond D of any one place: the rest is theirs only.
-    near = np.flatnonzero(np.hypot(x_m - place[:, 0], y_m - place[:, 1]) <= params.reliable_range_m)
+    ranges_m = np.hypot(x_m - place[:, 0], y_m - place[:, 1])
+    near = np.flatnonzero(ranges_m <= params.reliable_range_m)
     cx, cy, axis, k, max_integer_lag = place[near].T
     level_lag = k * np.cos(np.arctan2(y_m - cy, x_m - cx) - axis)
     covering = np.abs(level_lag) <= k * math.sin(params.focus_half_angle_rad)
     # The lag a source there makes, off the pairs' height: what each pose heard it at.
-    lag = level_lag * elevation_factor(np.hypot(x_m - cx, y_m - cy), params.source_height_offset_m)
+    lag = level_lag * elevation_factor(ranges_m[near], params.source_height_offset_m)
     # The evidence at the place's lag, interpolated between the integer lags around it.
     position = np.clip(lag + max_integer_lag, 0.0, 2.0 * max_integer_lag)
     below = np.minimum(np.floor(position), np.maximum(2.0 * max_integer_lag - 1.0, 0.0))

@@ -31,6 +31,7 @@ import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -320,8 +321,24 @@ def zone_entries(
     return delta, flags, hits
 
 
-_PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, ZoneDeltas]] = {}
-"""Zone deltas kept per table (by identity) and the parameters they were made with."""
+_PER_TABLE: dict[tuple[int, tuple[object, ...]], tuple[LagTable, tuple[npt.NDArray[Any], ...]]] = {}
+"""Arrays kept per table (by identity) and what they were made of, with the table."""
+
+
+def _per_table(
+    table: LagTable, key: tuple[object, ...], make: Callable[[], tuple[npt.NDArray[Any], ...]]
+) -> tuple[npt.NDArray[Any], ...]:
+    """`make()`'s arrays for this table and `key` (what they are made of): made once, read-only."""
+    cached = _PER_TABLE.get((id(table), key))
+    if cached is not None and cached[0] is table:
+        return cached[1]
+    made = make()
+    for array in made:
+        array.setflags(write=False)
+    if len(_PER_TABLE) >= 128:
+        _PER_TABLE.clear()
+    _PER_TABLE[(id(table), key)] = (table, made)
+    return made
 
 
 def _zone_deltas(
@@ -331,16 +348,12 @@ def _zone_deltas(
 
     Made once per table and `key` (what they are made of), and kept read-only.
     """
-    cached = _PER_TABLE.get((id(table), key))
-    if cached is not None and cached[0] is table:
-        return cached[1]
-    made = hit_delta(), np.where(table.covered, np.float32(miss), np.float32(0.0))
-    for deltas in made:
-        deltas.setflags(write=False)
-    if len(_PER_TABLE) >= 128:
-        _PER_TABLE.clear()
-    _PER_TABLE[(id(table), key)] = (table, made)
-    return made
+    hits, misses = _per_table(
+        table,
+        key,
+        lambda: (hit_delta(), np.where(table.covered, np.float32(miss), np.float32(0.0))),
+    )
+    return hits, misses
 
 
 def _paper_change(measurement: Measurement, table: LagTable, params: Parameters) -> Change | None:
@@ -398,32 +411,25 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     return Change(delta, table.covered_flags | hit, bool(hit.any()))
 
 
-_MADE_LAGS: dict[tuple[int, float], tuple[LagTable, npt.NDArray[np.float64]]] = {}
-"""`made_lags` per table (by identity) and height offset, and the table."""
-
-
 def made_lags(table: LagTable, height_offset_m: float) -> npt.NDArray[np.float64]:
     """The lag a source in each entry's cells makes: its level lag, less off the height.
 
-    Made once per table and offset, and kept read-only.
+    Made once per table and offset (see `_per_table`), and kept read-only.
     """
     if height_offset_m == 0.0:
         return table.lag_samples
-    cached = _MADE_LAGS.get((id(table), height_offset_m))
-    if cached is not None and cached[0] is table:
-        return cached[1]
-    ranges_m = np.divide(
-        1.0,
-        table.inverse_range_per_m,
-        where=table.inverse_range_per_m > 0,
-        out=np.zeros_like(table.inverse_range_per_m),
-    )
-    made: npt.NDArray[np.float64] = table.lag_samples * elevation_factor(ranges_m, height_offset_m)
-    made.setflags(write=False)
-    if len(_MADE_LAGS) >= 128:
-        _MADE_LAGS.clear()
-    _MADE_LAGS[(id(table), height_offset_m)] = (table, made)
-    return made
+
+    def made() -> tuple[npt.NDArray[np.float64]]:
+        ranges_m = np.divide(
+            1.0,
+            table.inverse_range_per_m,
+            where=table.inverse_range_per_m > 0,
+            out=np.zeros_like(table.inverse_range_per_m),
+        )
+        return (table.lag_samples * elevation_factor(ranges_m, height_offset_m),)
+
+    (lags,) = _per_table(table, ("made lags", height_offset_m), made)
+    return lags
 
 
 def _paper_bounds(params: Parameters) -> tuple[float, float]:

@@ -16,11 +16,9 @@ import numpy as np
 import numpy.typing as npt
 
 from earshot.sim.propagation import ImpulseResponse, Point3
+from earshot.sim.scenario import LISTENING_HEIGHT_M
 
 FloatArray = npt.NDArray[np.float64]
-
-PROBE_HEIGHT_M = 0.4
-"""Height above the floor of the probe source and microphone a room's decay is measured with."""
 
 MICS_PER_ROOM = 16
 """Microphones rendered together, sharing one image-source computation."""
@@ -106,8 +104,8 @@ def reverberant_room(
         absorption, max_order = pra.inverse_sabine(rt60_s, list(size_m), c=speed_of_sound_m_s)
     except ValueError as error:
         raise RoomError(f"{name} cannot reverberate for as little as {rt60_s:g} s") from error
-    source_m = (0.3 * size_m[0], 0.4 * size_m[1], PROBE_HEIGHT_M)
-    probe_mic_m = np.array([[0.7 * size_m[0], 0.65 * size_m[1], PROBE_HEIGHT_M]])
+    source_m = (0.3 * size_m[0], 0.4 * size_m[1], LISTENING_HEIGHT_M)
+    probe_mic_m = np.array([[0.7 * size_m[0], 0.65 * size_m[1], LISTENING_HEIGHT_M]])
     for _ in range(CALIBRATION_ROUNDS):
         room = ReverberantRoom(
             size_m, rt60_s, float(absorption), int(max_order), sample_rate_hz, speed_of_sound_m_s
