@@ -171,7 +171,7 @@ def test_optimised_fusion_equals_the_reference(model: str, seed: int) -> None:
 
 @pytest.mark.parametrize("model", ["paper", "log-odds", "soft"])
 def test_models_change_only_the_entries_they_cover(model: str) -> None:
-    """What lets the kernel skip the cells beyond the range: nothing changes them."""
+    """What lets the kernel skip the cells beyond the range and outside the focus area."""
     params = Parameters(sensor_model=model, reliable_range_m=1.5)  # type: ignore[arg-type]
     sensor_model = SENSOR_MODELS[params.sensor_model]
     changes = 0

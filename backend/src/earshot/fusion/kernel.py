@@ -95,7 +95,10 @@ def apply_pose(
     `touches` grows by one where `flags[entry]` holds `COVERED`; where it holds `HIT`
     the flag is set when the stored sector lies at least `sector_gap` of the
     `world_sectors` sectors away, then the sector is stored and the hit counted. (One
-    look-up of both flags per cell, where two tables took two.)
+    look-up of both flags per cell, where two tables took two.) A cell whose entry
+    holds no flag is not covered, and its change is 0 (see `sensor_models.Change`):
+    it is left unread and unwritten, which spares the endfire cones outside the focus
+    area their layers' memory traffic (a tenth of the kernel's time at 75°).
     """
     row0, row1, col0, col1 = window
     square_row0, square_col0 = square_origin
@@ -115,6 +118,9 @@ def apply_pose(
         cells = direction_range[square_row, first:last]
         for i in range(last - first):
             entry = turn_entry[cells[i] >> RANGE_BIN_BITS] + (cells[i] & RANGE_BIN_MASK)
+            entry_flags = flags[entry]
+            if entry_flags == 0:
+                continue  # not covered: its change is 0 (see `Change`), its cell stays
             cell = values[i] + total[entry]
             if single:
                 cell = clip(cell, value_min, value_max)
@@ -123,7 +129,6 @@ def apply_pose(
                 cell = cell if cell > entry_min or cell != cell else entry_min
                 cell = cell if cell < entry_max or cell != cell else entry_max
             values[i] = cell
-            entry_flags = flags[entry]
             row_touches[i] += entry_flags >> COVERED_SHIFT
             if entry_flags & HIT:
                 col = grid_col0 + i

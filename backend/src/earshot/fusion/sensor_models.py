@@ -54,7 +54,9 @@ class Change:
     """What one reading does to each table entry: `delta`, and the entry's `flags`.
 
     `flags` hold `COVERED` at the covered entries and `HIT` at those that count as hits
-    (see `footprint.HIT`), `hits` whether any does. Both arrays are the reading's own:
+    (see `footprint.HIT`), `hits` whether any does. `delta` is 0 where `flags` hold
+    nothing: a reading changes no cell it does not cover, and the kernel
+    (`kernel.apply_pose`) skips such cells. Both arrays are the reading's own:
     a pose takes them as its total and flags, and composes further readings into them.
     `delta` holds no -0, so that it is exactly the total of a pose of that one reading,
     0 + delta.
