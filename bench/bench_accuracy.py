@@ -36,7 +36,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse
 import hashlib
 import json
-import math
 import shutil
 import time
 import typing
@@ -55,6 +54,7 @@ import earshot
 from earshot.audio.bundle import open_bundle
 from earshot.params import Parameters, SensorModelName, with_overrides
 from earshot.replay import replay_bundle
+from earshot.scoring import MATCH_RADIUS_M, match
 from earshot.sim.mission import simulate_to_bundle
 from earshot.sim.scenario import load_scenario
 from earshot.sim.truth import TRUTH_FILE, read_truth
@@ -64,7 +64,6 @@ from random_rooms import write_random_rooms
 REPO = Path(__file__).resolve().parents[1]
 SUITE = REPO / "tests" / "scenarios"
 OUT = REPO / "bench" / "out"
-MATCH_RADIUS_M = 0.75
 MODELS: tuple[str, ...] = typing.get_args(SensorModelName)
 WORKERS = 2
 HELD_OUT_STEP = 1000
@@ -296,29 +295,9 @@ def score(bundle_dir: Path, model: str, seed_offset: int, settings: tuple[str, .
         seed_offset,
         len(sources),
         len(candidates),
-        match(sources, candidates),
+        [round(found.error_m, 4) for found in match(sources, candidates)],
         seconds,
     )
-
-
-def match(sources: list[tuple[float, float]], candidates: list[tuple[float, float]]) -> list[float]:
-    """Greedy one-to-one matching within `MATCH_RADIUS_M`, nearest first: the matched errors."""
-    pairs = sorted(
-        (math.dist(source, candidate), s, c)
-        for s, source in enumerate(sources)
-        for c, candidate in enumerate(candidates)
-        if math.dist(source, candidate) <= MATCH_RADIUS_M
-    )
-    used_sources: set[int] = set()
-    used_candidates: set[int] = set()
-    errors_m = []
-    for distance_m, s, c in pairs:
-        if s in used_sources or c in used_candidates:
-            continue
-        used_sources.add(s)
-        used_candidates.add(c)
-        errors_m.append(round(distance_m, 4))
-    return errors_m
 
 
 def summarise(scores: list[Score], models: list[str]) -> dict[str, dict[str, dict[str, Any]]]:

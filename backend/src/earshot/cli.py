@@ -19,6 +19,7 @@ from earshot.params import (
     parameter_names,
     with_overrides,
 )
+from earshot.scoring import MATCH_RADIUS_M
 
 app = typer.Typer(
     add_completion=False,
@@ -158,6 +159,29 @@ def simulate(
     except (ScenarioError, FileExistsError) as error:
         fail(str(error))
     for line in lines:
+        typer.echo(line)
+
+
+@app.command()
+def score(
+    victims: Annotated[Path, typer.Argument(help="Victim export (earshot-victims/1).")],
+    truth: Annotated[Path, typer.Argument(help="Truth file (earshot-truth/1).")],
+    radius_m: Annotated[
+        float, typer.Option("--radius-m", help="A candidate this close finds a source.")
+    ] = MATCH_RADIUS_M,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the score as JSON.")] = False,
+) -> None:
+    """Score a replay's victims against where the sources were: found, missed, false."""
+    from earshot.score_report import ScoreInputError, report_lines, score_document, score_files
+
+    try:
+        mission = score_files(victims, truth, radius_m)
+    except ScoreInputError as error:
+        fail(str(error))
+    if as_json:
+        typer.echo(json.dumps(score_document(mission), indent=2))
+        return
+    for line in report_lines(mission):
         typer.echo(line)
 
 
