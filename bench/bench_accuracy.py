@@ -10,7 +10,10 @@ is not rejected lies within `MATCH_RADIUS_M` of it, one candidate per source (gr
 one-to-one matching, nearest pairs first). Per tier and sensor model, and over all
 tiers, it prints recall (found sources / sources), precision (matched candidates /
 candidates) and the median and 90th-percentile error of the matched positions, and
-writes the same table, with every scenario's figures, to bench/out/accuracy.json.
+writes the same table, with every scenario's figures, to bench/out/accuracy.json; then,
+per source kind in free field and in reverberant rooms, how many sources were found (a
+tone's direction in a room is its echoes' as much as its own: the kinds tell the
+estimator's limits from the map's).
 
 With ``--seed-offset N`` every scenario is simulated with its seed plus N (cached
 apart, written to accuracy-seed+N.json): the same rooms, sources and routes with other
@@ -83,6 +86,12 @@ class Score:
     candidates: int
     errors_m: list[float]
     seconds: float
+    source_kinds: list[str]
+    """Each source's kind, in the truth's order."""
+    found_sources: list[int]
+    """The sources found, by their index in the truth."""
+    reverberant: bool
+    """Whether the scenario's room reverberates (RT60 above 0)."""
 
 
 def main() -> None:
@@ -161,6 +170,8 @@ def main() -> None:
     held_out = [entry for entry in scores if entry.seed_offset != args.seed_offset]
     table = summarise(own, models)
     show(console, table, own, models)
+    kinds = by_kind(own, models)
+    show_by_kind(console, kinds, models, "The suite's sources found per kind")
     document: dict[str, Any] = {
         "match_radius_m": MATCH_RADIUS_M,
         "models": models,
@@ -169,6 +180,7 @@ def main() -> None:
         "sample_rate_hz": rate,
         "settings": args.settings,
         "table": table,
+        "by_kind": kinds,
         "scenarios": [asdict(entry) for entry in own],
     }
     if held_out:
@@ -206,9 +218,10 @@ def simulated_and_scored(
     if not draws:
         return []
     bundles = list(pool.map(cached_bundle, *zip(*draws, strict=True)))
+    reverberant = [load_scenario(path).room.rt60_s > 0.0 for path, *_ in draws]
     jobs = [
-        (bundle, model, offset, settings)
-        for bundle, (_, _, offset, _) in zip(bundles, draws, strict=True)
+        (bundle, model, offset, reverb, settings)
+        for bundle, reverb, (_, _, offset, _) in zip(bundles, reverberant, draws, strict=True)
         for model in models
     ]
     return list(pool.map(score, *zip(*jobs, strict=True)))
@@ -220,7 +233,9 @@ def pooled_section(
     """Print the pooled table of `scores` under `title`; its part of the JSON document."""
     table = summarise(scores, models)
     show_summary(console, table, models, title)
-    return {"table": table, "scenarios": [asdict(entry) for entry in scores]}
+    kinds = by_kind(scores, models)
+    show_by_kind(console, kinds, models, f"{title}: sources found per kind")
+    return {"table": table, "by_kind": kinds, "scenarios": [asdict(entry) for entry in scores]}
 
 
 def _suffix(seed_offset: int, sample_rate_hz: int | None = None) -> str:
@@ -278,9 +293,15 @@ def scenario_key(path: Path) -> str:
     return digest.hexdigest()
 
 
-def score(bundle_dir: Path, model: str, seed_offset: int, settings: tuple[str, ...] = ()) -> Score:
-    """Replay a bundle (drawn with `seed_offset`) with one model and the `settings`
-    (``NAME=VALUE``); match it to the truth."""
+def score(
+    bundle_dir: Path,
+    model: str,
+    seed_offset: int,
+    reverberant: bool,
+    settings: tuple[str, ...] = (),
+) -> Score:
+    """Replay a bundle (drawn with `seed_offset`, in a `reverberant` room or not) with one
+    model and the `settings` (``NAME=VALUE``); match it to the truth."""
     truth = read_truth(bundle_dir / TRUTH_FILE)
     params = with_overrides(Parameters(sensor_model=model), list(settings))
     started = time.perf_counter()
@@ -288,6 +309,7 @@ def score(bundle_dir: Path, model: str, seed_offset: int, settings: tuple[str, .
     seconds = time.perf_counter() - started
     candidates = [(v.x_m, v.y_m) for v in export.victims if v.status != "rejected"]
     sources = [(s.x_m, s.y_m) for s in truth.sources]
+    matches = match(sources, candidates)
     return Score(
         truth.scenario,
         truth.tier,
@@ -295,8 +317,11 @@ def score(bundle_dir: Path, model: str, seed_offset: int, settings: tuple[str, .
         seed_offset,
         len(sources),
         len(candidates),
-        [round(found.error_m, 4) for found in match(sources, candidates)],
+        [round(found.error_m, 4) for found in matches],
         seconds,
+        [s.kind for s in truth.sources],
+        sorted(found.source for found in matches),
+        reverberant,
     )
 
 
@@ -313,6 +338,29 @@ def summarise(scores: list[Score], models: list[str]) -> dict[str, dict[str, dic
                 if entry.model == model and (tier == "all" or entry.tier == tier)
             ]
             table[tier][model] = pooled(chosen)
+    return table
+
+
+def by_kind(scores: list[Score], models: list[str]) -> dict[str, dict[str, dict[str, Any]]]:
+    """Sources found per source kind, in free field and in reverberant rooms, per model."""
+    counts: dict[str, dict[str, list[int]]] = {}
+    for entry in scores:
+        room = "reverberant" if entry.reverberant else "free field"
+        for index, kind in enumerate(entry.source_kinds):
+            cell = counts.setdefault(f"{kind}, {room}", {}).setdefault(entry.model, [0, 0])
+            cell[0] += 1
+            cell[1] += index in entry.found_sources
+    table: dict[str, dict[str, dict[str, Any]]] = {}
+    for row in sorted(counts):
+        table[row] = {}
+        for model in models:
+            sources, found = counts[row].get(model, [0, 0])
+            table[row][model] = {
+                "sources": sources,
+                "found": found,
+                "recall": round(found / sources, 4) if sources else None,
+                "recall_ci95": wilson_interval(found, sources),
+            }
     return table
 
 
@@ -395,6 +443,26 @@ def show_summary(
                 _metres(cell["p90_error_m"]),
                 end_section=model == models[-1],
             )
+    console.print(summary)
+
+
+def show_by_kind(
+    console: Console, table: dict[str, dict[str, dict[str, Any]]], models: list[str], title: str
+) -> None:
+    """Print the found / sources and recall (with its 95 % interval) of each kind and room."""
+    summary = Table(title=title)
+    summary.add_column("source kind, room")
+    for model in models:
+        summary.add_column(model, justify="right")
+    for row, by_model in table.items():
+        cells = (by_model[model] for model in models)
+        summary.add_row(
+            row,
+            *(
+                f"{c['found']}/{c['sources']}: {_share(c['recall'], c['recall_ci95'])}"
+                for c in cells
+            ),
+        )
     console.print(summary)
 
 
