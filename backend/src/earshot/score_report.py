@@ -9,6 +9,7 @@ reports each source found or missed, each false candidate, and the totals.
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -89,8 +90,8 @@ def score_document(score: MissionScore) -> dict[str, Any]:
     """The score as a JSON-ready document (the same figures as `report_lines`)."""
     return {
         "match_radius_m": score.radius_m,
-        "sources": [vars(source) for source in score.sources],
-        "false_candidates": [vars(false) for false in score.false_candidates],
+        "sources": [asdict(source) for source in score.sources],
+        "false_candidates": [asdict(false) for false in score.false_candidates],
         "candidates": score.candidates,
         "found": score.found,
         "recall": score.recall,
