@@ -50,6 +50,16 @@ def test_outside_the_span_there_is_no_pose() -> None:
     assert poses.at(math.nan) is None
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")
+def test_times_far_outside_a_subnormal_gap_overflow_nothing() -> None:
+    # Two rows 5e-324 s apart: a time 100 s later was interpolated over that gap before
+    # being set aside, and overflowed (numpy's RuntimeWarning, an error here).
+    poses = table((0.0, 1.0, 2.0, 0.5), (5e-324, 3.0, 4.0, 0.7))
+    x_m, _, _, inside = poses.at_times(np.array([-100.0, 0.0, 5e-324, 100.0]))
+    np.testing.assert_array_equal(inside, [False, True, True, False])
+    np.testing.assert_array_equal(x_m, [np.nan, 1.0, 3.0, np.nan])
+
+
 def test_yaw_across_pi_takes_the_shorter_arc() -> None:
     poses = table((0.0, 0.0, 0.0, 3.0), (1.0, 0.0, 0.0, -3.0))
     turn_rad = 2.0 * math.pi - 6.0

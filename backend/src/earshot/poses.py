@@ -81,8 +81,11 @@ class PoseTable:
             before = np.clip(np.searchsorted(self.t_s, t_s, side="right") - 1, 0, len(self) - 2)
             after = before + 1
             gap_s = self.t_s[after] - self.t_s[before]
+            # Times outside the span are interpolated at its ends (and then set to NaN), so
+            # that the fraction stays within [0, 1] even over a subnormal gap.
+            held_s = np.clip(t_s, first_s, last_s)
             fraction = np.where(
-                gap_s > 0, (t_s - self.t_s[before]) / np.where(gap_s > 0, gap_s, 1.0), 1.0
+                gap_s > 0, (held_s - self.t_s[before]) / np.where(gap_s > 0, gap_s, 1.0), 1.0
             )
             x_m = (1.0 - fraction) * self.x_m[before] + fraction * self.x_m[after]
             y_m = (1.0 - fraction) * self.y_m[before] + fraction * self.y_m[after]
