@@ -57,7 +57,7 @@ import earshot
 from earshot.audio.bundle import open_bundle
 from earshot.params import Parameters, SensorModelName, with_overrides
 from earshot.replay import replay_bundle
-from earshot.scoring import MATCH_RADIUS_M, match
+from earshot.scoring import MATCH_RADIUS_M, score_export
 from earshot.sim.mission import simulate_to_bundle
 from earshot.sim.scenario import load_scenario
 from earshot.sim.truth import TRUTH_FILE, read_truth
@@ -307,20 +307,18 @@ def score(
     started = time.perf_counter()
     export = replay_bundle(open_bundle(bundle_dir), params)
     seconds = time.perf_counter() - started
-    candidates = [(v.x_m, v.y_m) for v in export.victims if v.status != "rejected"]
-    sources = [(s.x_m, s.y_m) for s in truth.sources]
-    matches = match(sources, candidates)
+    mission = score_export(export, truth)
     return Score(
         truth.scenario,
         truth.tier,
         model,
         seed_offset,
-        len(sources),
-        len(candidates),
-        [round(found.error_m, 4) for found in matches],
+        len(mission.sources),
+        mission.candidates,
+        [round(error_m, 4) for error_m in mission.errors_m()],
         seconds,
-        [s.kind for s in truth.sources],
-        sorted(found.source for found in matches),
+        [outcome.kind for outcome in mission.sources],
+        [index for index, outcome in enumerate(mission.sources) if outcome.victim_id is not None],
         reverberant,
     )
 
