@@ -130,6 +130,11 @@ def lag_table(
 
 
 @lru_cache(maxsize=64)
+def range_bin_centres_m(range_m: float) -> npt.NDArray[np.float64]:
+    """The centre of each of a table's `RANGE_BINS` range bins over 0 … `range_m`."""
+    return (np.arange(RANGE_BINS, dtype=np.float64) + 0.5) * (range_m / RANGE_BINS)
+
+
 def _lag_table(
     spacing_m: float,
     sample_rate_hz: float,
@@ -144,7 +149,7 @@ def _lag_table(
     fine = (2 * max_integer_lag + 1) * FINE_BINS_PER_LAG
     fine_lag = (np.arange(fine) + 0.5) / FINE_BINS_PER_LAG - max_integer_lag - 0.5
     focus_lag = canonical.max_lag_samples * math.sin(focus_half_angle_rad)
-    range_centers = np.append((np.arange(RANGE_BINS) + 0.5) * (range_m / RANGE_BINS), np.nan)
+    range_centers = np.append(range_bin_centres_m(range_m), np.nan)
     per_fine = RANGE_BINS + 1
     in_range = np.tile(np.arange(per_fine) < RANGE_BINS, fine)
     covered = np.repeat(np.abs(fine_lag) <= focus_lag + 1e-9, per_fine) & in_range

@@ -39,7 +39,7 @@ import numpy.typing as npt
 from earshot.compiled import compiled
 from earshot.dsp.geometry import PairGeometry, elevation_factor
 from earshot.dsp.sectors import in_focus
-from earshot.fusion.footprint import HIT, RANGE_BINS, LagTable, bins_within
+from earshot.fusion.footprint import HIT, RANGE_BINS, LagTable, bins_within, range_bin_centres_m
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters, SensorModelName
 
@@ -205,8 +205,7 @@ def centred_runs(
 @functools.lru_cache(maxsize=32)
 def range_bin_elevation(range_m: float, height_offset_m: float) -> npt.NDArray[np.float64]:
     """`elevation_factor` at the centre of each of the table's range bins over 0 … D."""
-    centres_m = (np.arange(RANGE_BINS) + 0.5) * (range_m / RANGE_BINS)
-    factors = elevation_factor(centres_m, height_offset_m)
+    factors = elevation_factor(range_bin_centres_m(range_m), height_offset_m)
     factors.setflags(write=False)
     return factors
 
@@ -398,7 +397,7 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
         return Change(delta, table.covered_flags.copy(), False)
     max_lag = table.geometry.max_integer_lag
     evidence = np.interp(
-        made_lags(table, params.source_height_offset_m),
+        made_lags(table, params),
         np.arange(-max_lag, max_lag + 1),
         measurement.evidence,
     )
@@ -413,24 +412,22 @@ def _soft_change(measurement: Measurement, table: LagTable, params: Parameters) 
     return Change(delta, table.covered_flags | hit, bool(hit.any()))
 
 
-def made_lags(table: LagTable, height_offset_m: float) -> npt.NDArray[np.float64]:
+def made_lags(table: LagTable, params: Parameters) -> npt.NDArray[np.float64]:
     """The lag a source in each entry's cells makes: its level lag, less off the height.
 
-    Made once per table and offset (see `_per_table`), and kept read-only.
+    Each range bin's `range_bin_elevation` (0 beyond D, which no reading covers), made
+    once per table and offset (see `_per_table`), and kept read-only.
     """
+    height_offset_m = params.source_height_offset_m
     if height_offset_m == 0.0:
         return table.lag_samples
 
     def made() -> tuple[npt.NDArray[np.float64]]:
-        ranges_m = np.divide(
-            1.0,
-            table.inverse_range_per_m,
-            where=table.inverse_range_per_m > 0,
-            out=np.zeros_like(table.inverse_range_per_m),
-        )
-        return (table.lag_samples * elevation_factor(ranges_m, height_offset_m),)
+        per_fine = np.append(range_bin_elevation(params.reliable_range_m, height_offset_m), 0.0)
+        return (table.lag_samples * np.tile(per_fine, table.fine_lag_samples.size),)
 
-    (lags,) = _per_table(table, ("made lags", height_offset_m), made)
+    key = ("made lags", params.reliable_range_m, height_offset_m)
+    (lags,) = _per_table(table, key, made)
     return lags
 
 
