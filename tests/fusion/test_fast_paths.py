@@ -24,7 +24,7 @@ from earshot.dsp.peaks import (
     positive_lobe,
 )
 from earshot.dsp.sectors import in_focus
-from earshot.fusion.footprint import COVERED, lag_table
+from earshot.fusion.footprint import COVERED, lag_table, range_bin_centres_m
 from earshot.fusion.kernel import apply_pose, clip, compose_reading
 from earshot.fusion.measurement import Measurement, mean_evidence, pose_reading
 from earshot.fusion.sensor_models import (
@@ -384,6 +384,22 @@ def test_the_kernels_clamp_as_numpy_does(low: float, high: float) -> None:
             2,
         )
         assert _same(value, expected)
+
+
+def test_a_pairs_lag_table_is_made_once_wherever_the_pair_stands() -> None:
+    # Every pose of a robot asks for its pair's table; made anew each time, the tables
+    # took ten times the kernel's time (a re-fuse of 100,000 readings 19 s, not 2).
+    params = Parameters()
+    here = PairGeometry(0.2, 0.3, (1.0, 2.0), 48000.0, 343.0)
+    there = PairGeometry(0.2, -2.1, (7.5, -3.0), 48000.0, 343.0)
+    wider = PairGeometry(0.3, 0.3, (1.0, 2.0), 48000.0, 343.0)
+
+    def table(pair: PairGeometry) -> object:
+        return lag_table(pair, params.sector_width_rad, params.focus_half_angle_rad, 5.0)
+
+    assert table(here) is table(there)
+    assert table(wider) is not table(here)
+    assert not range_bin_centres_m(5.0).flags.writeable
 
 
 @pytest.mark.parametrize("spacing_m", [0.1, 0.2])

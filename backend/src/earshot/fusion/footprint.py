@@ -131,10 +131,13 @@ def lag_table(
 
 @lru_cache(maxsize=64)
 def range_bin_centres_m(range_m: float) -> npt.NDArray[np.float64]:
-    """The centre of each of a table's `RANGE_BINS` range bins over 0 … `range_m`."""
-    return (np.arange(RANGE_BINS, dtype=np.float64) + 0.5) * (range_m / RANGE_BINS)
+    """The centre of each of a table's `RANGE_BINS` range bins over 0 … `range_m` (read-only)."""
+    centres_m = (np.arange(RANGE_BINS, dtype=np.float64) + 0.5) * (range_m / RANGE_BINS)
+    centres_m.setflags(write=False)
+    return centres_m
 
 
+@lru_cache(maxsize=64)
 def _lag_table(
     spacing_m: float,
     sample_rate_hz: float,
