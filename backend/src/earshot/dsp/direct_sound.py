@@ -43,7 +43,7 @@ minimum). A frame's power is a single periodogram, exponentially spread: steady 
 still passes 3 × its floor (2.1 × its mean) in e^−2.1, about one bin in eight, with a
 small share. Margins of 4
 and 5 kept more of a fan's hum out but lost voices whose frames stand only a little
-above it (see the README's accuracy section)."""
+above it (see `docs/accuracy.md`, the weighting)."""
 
 
 class NoiseFloor:
