@@ -35,9 +35,9 @@ PLACE_TOLERANCE_FACTOR = 2.0
 A robot-fixed noise's lag is steady to a fraction of a sample, which is what groups
 poses' lags as one; a world source's lags are each measured with the estimator's own
 error, and in rooms the floor's and ceiling's images pull them by 0.5 to 1.5 samples
-(see `docs/accuracy.md`, "Where the error comes from in rooms"). Within the grouping tolerance alone, a voice kept
-at one relative bearing was taken for the robot's noise (an ego-noise tier's voice
-lost in 8 of 12 held-out draws, 4 with this factor)."""
+(see `docs/accuracy.md`, "Where the error comes from in rooms"). Within the grouping
+tolerance alone, a voice kept at one relative bearing was taken for the robot's noise
+(an ego-noise tier's voice lost in 8 of 12 held-out draws, 4 with this factor)."""
 
 FloatArray = npt.NDArray[np.float64]
 
