@@ -56,13 +56,19 @@ def parameters_from(assignments: list[str] | None) -> Parameters:
         fail(str(error))
 
 
-def bundle_or_exit(directory: Path) -> Bundle:
-    """Open and check a bundle, saying on stderr what audio it skips; exit 2 if it is bad."""
+def bundle_or_exit(directory: Path, params: Parameters) -> Bundle:
+    """Open and check a bundle; exit 2 if it is bad.
+
+    Says on stderr what audio it skips, and what its recordings say is wrong with a
+    robot's microphones (`wiring_check`): the files are good, the map would not be.
+    """
+    from earshot.wiring_check import wiring_lines
+
     try:
         opened = open_bundle(directory)
     except BundleError as error:
         fail(str(error))
-    for line in opened.skipped_audio_lines():
+    for line in opened.skipped_audio_lines() + wiring_lines(opened, params):
         typer.echo(f"earshot: {line}", err=True)
     return opened
 
@@ -77,7 +83,7 @@ def bearings(
 ) -> None:
     """Print the bearings heard in a session bundle, one JSON object a line."""
     params = parameters_from(overrides)
-    opened = bundle_or_exit(bundle)
+    opened = bundle_or_exit(bundle, params)
     for record in bearing_records(opened, params, per_recording):
         sys.stdout.write(json.dumps(record) + "\n")
 
@@ -142,7 +148,7 @@ def replay(
     params = parameters_from(overrides)
     if export.is_dir() or not export.parent.is_dir():
         fail(f"{export}: cannot write the export there (not a file in an existing directory)")
-    typer.echo(run_replay(bundle_or_exit(bundle), params, export))
+    typer.echo(run_replay(bundle_or_exit(bundle, params), params, export))
 
 
 @app.command()
