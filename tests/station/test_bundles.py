@@ -90,6 +90,30 @@ def test_import_zip_replays_into_a_new_session(
     assert near_source(victims_of(client, session_id))
     archived = station.db.parent / "archive" / str(session_id)
     assert sorted(p.name for p in archived.iterdir()) == [f"r1_00{i}.wav" for i in range(4)]
+    assert imported["warnings"] == []
+
+
+def test_an_import_says_what_its_recordings_say_is_miswired(
+    client: httpx.Client, example_bundle: Path, tmp_path: Path
+) -> None:
+    # Microphone 1 wired inverted in every recording, and silent in the last one.
+    for path in example_bundle.iterdir():
+        if path.suffix == ".wav":
+            samples, rate_hz = soundfile.read(path, dtype="float64")
+            samples[:, 1] *= 0.0 if path.name == "r1_003.wav" else -1.0
+            soundfile.write(tmp_path / path.name, samples, rate_hz, subtype="PCM_16")
+        else:
+            shutil.copyfile(path, tmp_path / path.name)
+    answer = upload(client, zipped(tmp_path))
+    assert answer.status_code == 201, answer.text
+    warnings = answer.json()["warnings"]
+    assert len(warnings) == 2
+    assert warnings[0].startswith("r1_003.wav: channel 1 (microphone 1 of r1) is silent")
+    assert warnings[1].startswith("r1: below c/4d its microphones hear sound in opposite phase")
+    assert "over 3 recording(s)" in warnings[1]
+    # Imported all the same: the session is listed with its measurements.
+    listed = client.get("/api/sessions").json()["sessions"]
+    assert any(s["id"] == answer.json()["id"] and s["fusion"]["measurements"] > 0 for s in listed)
 
 
 def test_a_bundle_recorded_at_16_khz_replays_to_its_source(

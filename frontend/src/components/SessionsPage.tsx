@@ -1,6 +1,6 @@
 /** The sessions of the station: open one, create one, or import a session bundle. */
 import { type FormEvent, useCallback, useEffect, useState } from 'react';
-import type { SessionOut, StationApi } from '../lib/api';
+import type { ImportedSession, SessionOut, StationApi } from '../lib/api';
 
 interface Props {
   api: StationApi;
@@ -12,6 +12,7 @@ export function SessionsPage({ api, onOpen }: Props) {
   const [problem, setProblem] = useState<string | null>(null);
   const [busy, setBusy] = useState(false);
   const [name, setName] = useState('');
+  const [imported, setImported] = useState<ImportedSession | null>(null);
 
   const refresh = useCallback(() => {
     api
@@ -28,10 +29,14 @@ export function SessionsPage({ api, onOpen }: Props) {
     return () => clearInterval(timer);
   }, [refresh]);
 
-  const run = async (job: () => Promise<SessionOut>) => {
+  const run = async (job: () => Promise<SessionOut | ImportedSession>) => {
     setBusy(true);
+    setImported(null);
     try {
-      onOpen((await job()).id);
+      const session = await job();
+      // A bundle whose recordings look miswired is imported, and said so before it opens.
+      if ('warnings' in session && session.warnings.length > 0) setImported(session);
+      else onOpen(session.id);
     } catch (error) {
       setProblem(error instanceof Error ? error.message : String(error));
     } finally {
@@ -111,6 +116,19 @@ export function SessionsPage({ api, onOpen }: Props) {
           />
         </label>
         {busy && <p role="status">Working…</p>}
+        {imported && (
+          <div className="import-warnings" role="alert" aria-labelledby="import-warnings-title">
+            <h3 id="import-warnings-title">Imported “{imported.name}”, but its recordings look miswired</h3>
+            <ul>
+              {imported.warnings.map((warning) => (
+                <li key={warning}>{warning}</li>
+              ))}
+            </ul>
+            <button type="button" onClick={() => onOpen(imported.id)}>
+              Open {imported.name}
+            </button>
+          </div>
+        )}
       </section>
     </main>
   );

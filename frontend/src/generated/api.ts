@@ -57,6 +57,8 @@ export interface paths {
         /**
          * Import Session
          * @description Replay a session bundle into a new session (its audio archived); the new session.
+         *
+         *     With it, what the bundle's recordings say is wrong with a robot's microphones.
          */
         post: operations["import_session_api_sessions_import_post"];
         delete?: never;
@@ -618,6 +620,29 @@ export interface components {
             store_schema_version: number;
         };
         /**
+         * ImportedSession
+         * @description A session a bundle was imported into, and what its recordings say is miswired.
+         */
+        ImportedSession: {
+            /**
+             * Created At
+             * Format: date-time
+             */
+            created_at: string;
+            fusion: components["schemas"]["FusionState"];
+            grid: components["schemas"]["GridOut"];
+            /** Id */
+            id: number;
+            /** Name */
+            name: string;
+            settings: components["schemas"]["SessionSettings"];
+            /**
+             * Warnings
+             * @description One line per robot whose microphones look inverted and per recording with a silent or much quieter channel (see `earshot.wiring_check`); empty when the recordings look wired right. The session is imported either way.
+             */
+            warnings: string[];
+        };
+        /**
          * LadarMapOut
          * @description The session's LADAR map: its YAML, where its image is, and its extent.
          */
@@ -1168,7 +1193,7 @@ export interface operations {
                     [name: string]: unknown;
                 };
                 content: {
-                    "application/json": components["schemas"]["SessionOut"];
+                    "application/json": components["schemas"]["ImportedSession"];
                 };
             };
             /** @description Not a .zip or .tar.gz, or a member outside the bundle. */

@@ -6,6 +6,7 @@ import type { components } from '../generated/api';
 
 type Schemas = components['schemas'];
 export type SessionOut = Schemas['SessionOut'];
+export type ImportedSession = Schemas['ImportedSession'];
 export type RobotOut = Schemas['RobotOut'];
 export type Victim = Schemas['Victim'];
 export type ParametersOut = Schemas['ParametersOut'];
@@ -105,8 +106,11 @@ export class StationApi {
     return this.request('POST', '/api/sessions', { name, settings });
   }
 
-  /** Upload a session bundle (.zip or .tar.gz); answers the new session it was replayed into. */
-  importBundle(file: Blob, name: string): Promise<SessionOut> {
+  /**
+   * Upload a session bundle (.zip or .tar.gz); answers the new session it was replayed into,
+   * with what its recordings say is miswired on a robot (`warnings`, empty when nothing is).
+   */
+  importBundle(file: Blob, name: string): Promise<ImportedSession> {
     const form = new FormData();
     form.append('file', file, name);
     return this.request('POST', '/api/sessions/import', form);

@@ -4,6 +4,7 @@
  * session bundle). Each change is checked at the station's API, not on the page.
  */
 import { execFileSync } from 'node:child_process';
+import { cpSync, readdirSync, readFileSync, writeFileSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import {
@@ -137,7 +138,39 @@ test('the sessions page creates a session and imports a session bundle', async (
   const [only] = await listedVictims(page);
   expect(Math.hypot(only!.x_m - 5.2, only!.y_m - 3.9)).toBeLessThan(0.3);
   await screenshot(page, testInfo, 'imported-example-bundle');
+
+  // The same bundle with microphone 1 wired inverted: imported, and said so before it opens.
+  const inverted = testInfo.outputPath('inverted-bundle');
+  cpSync(bundle, inverted, { recursive: true });
+  for (const name of readdirSync(inverted).filter((file) => file.endsWith('.wav'))) {
+    writeFileSync(path.join(inverted, name), withChannelNegated(readFileSync(path.join(inverted, name)), 1));
+  }
+  const invertedArchive = testInfo.outputPath('inverted-bundle.tar.gz');
+  execFileSync('tar', ['-czf', invertedArchive, '-C', inverted, '.']);
+  await page.getByRole('button', { name: 'Sessions' }).click();
+  await page.getByLabel('Import a session bundle (.zip or .tar.gz)').setInputFiles(invertedArchive);
+  const warning = page.getByRole('alert').filter({ hasText: 'its recordings look miswired' });
+  await expect(warning).toBeVisible({ timeout: 120_000 });
+  await expect(warning.getByRole('listitem')).toHaveText([/^r1: .*inverted polarity/]);
+  await expect(page).toHaveURL(/#\/$/);
+  await screenshot(page, testInfo, 'imported-inverted-bundle');
+  await warning.getByRole('button', { name: 'Open example' }).click();
+  await expect(page).toHaveURL(/#\/sessions\/\d+$/);
+  await expect(page.getByRole('heading', { level: 1 })).toHaveText('example');
 });
+
+/** A 16-bit PCM stereo WAV with one channel's samples negated (a microphone wired inverted). */
+function withChannelNegated(wav: Buffer, channel: number): Buffer {
+  const out = Buffer.from(wav);
+  let chunk = 12; // after "RIFF", the size and "WAVE"
+  while (out.toString('ascii', chunk, chunk + 4) !== 'data') chunk += 8 + out.readUInt32LE(chunk + 4);
+  const start = chunk + 8;
+  const end = start + out.readUInt32LE(chunk + 4);
+  for (let at = start + 2 * channel; at + 1 < end; at += 4) {
+    out.writeInt16LE(Math.max(-32768, Math.min(32767, -out.readInt16LE(at))), at);
+  }
+  return out;
+}
 
 test('the robots panel shows each robot with its state, last seen and batches', async ({ page, request, demoSession }) => {
   await openSession(page, demoSession);

@@ -37,6 +37,7 @@ from earshot.station.ladar import LadarUploadError, read_upload
 from earshot.station.live import LiveSession, _Bounds, live_grid
 from earshot.station.station import Station
 from earshot.store import ArchivedRecording, SessionSettings
+from earshot.wiring_check import wiring_lines
 
 OBSERVATIONS_PER_BATCH = 256
 """Observations per ingest batch when a bundle is replayed into a session."""
@@ -73,11 +74,20 @@ class _RobotReplay:
     """(sample rate, observations) per ingest batch, in order."""
 
 
-def import_bundle(station: Station, upload: BinaryIO, filename: str) -> LiveSession:
+@dataclass(frozen=True)
+class Imported:
+    """The session a bundle was replayed into, and its recordings' wiring warnings."""
+
+    live: LiveSession
+    warnings: list[str]
+
+
+def import_bundle(station: Station, upload: BinaryIO, filename: str) -> Imported:
     """Unpack, check and replay an uploaded bundle (.zip or .tar.gz) into a new session.
 
     The upload may be up to the station's `max_upload_bytes`, and unpack to up to its
     `max_unpacked_bytes`; UploadTooLargeError otherwise, before anything is written.
+    The warnings are `wiring_check.wiring_lines` of its recordings.
     """
     limits = station.settings
     upload.seek(0, io.SEEK_END)
@@ -97,6 +107,7 @@ def import_bundle(station: Station, upload: BinaryIO, filename: str) -> LiveSess
         except BundleError as error:
             raise InvalidError(str(error)) from None
         params = Parameters()
+        warnings = wiring_lines(bundle, params)
         ladar = _bundle_map(bundle)
         _check_grid(station, params, bundle, ladar)
         robots = [
@@ -116,7 +127,7 @@ def import_bundle(station: Station, upload: BinaryIO, filename: str) -> LiveSess
                 live.add_observations(
                     robot.id, seq, rate_hz, bundle.speed_of_sound_m_s, observations
                 )
-        return live
+        return Imported(live, warnings)
 
 
 def unpack(upload: BinaryIO, filename: str, root: Path, max_bytes: int) -> None:

@@ -80,6 +80,18 @@ class SessionOut(_Body):
     fusion: FusionState
 
 
+class ImportedSession(SessionOut):
+    """A session a bundle was imported into, and what its recordings say is miswired."""
+
+    warnings: list[str] = Field(
+        description=(
+            "One line per robot whose microphones look inverted and per recording with a"
+            " silent or much quieter channel (see `earshot.wiring_check`); empty when the"
+            " recordings look wired right. The session is imported either way."
+        )
+    )
+
+
 class SessionList(_Body):
     """Every session, oldest first."""
 

@@ -8,7 +8,7 @@ from fastapi import APIRouter, File, Response, UploadFile
 
 from earshot.station import bundles
 from earshot.station.routes.common import SessionDep, StationDep
-from earshot.station.wire import SessionOut
+from earshot.station.wire import ImportedSession
 
 IMPORT_PATH = "/api/sessions/import"
 """The bundle upload: the one path whose body streams to its route, up to the station's
@@ -33,9 +33,13 @@ router = APIRouter()
 def import_session(
     station: StationDep,
     file: Annotated[UploadFile, File(description="A session bundle, .zip or .tar.gz.")],
-) -> SessionOut:
-    """Replay a session bundle into a new session (its audio archived); the new session."""
-    return bundles.import_bundle(station, file.file, file.filename or "").info()
+) -> ImportedSession:
+    """Replay a session bundle into a new session (its audio archived); the new session.
+
+    With it, what the bundle's recordings say is wrong with a robot's microphones.
+    """
+    imported = bundles.import_bundle(station, file.file, file.filename or "")
+    return ImportedSession(**imported.live.info().model_dump(), warnings=imported.warnings)
 
 
 @router.get("/api/sessions/{sid}/export/bundle.zip", response_class=Response, tags=["exports"])
