@@ -11,11 +11,12 @@ import subprocess
 import tarfile
 import time
 import zipfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 import httpx
+import numpy as np
 import pytest
 import scipy.signal
 import soundfile
@@ -52,6 +53,22 @@ def tarred(directory: Path, extra: tarfile.TarInfo | None = None) -> bytes:
         if extra is not None:
             archive.addfile(extra)
     return buffer.getvalue()
+
+
+def recorded_again(
+    bundle: Path,
+    into: Path,
+    change: Callable[[str, np.ndarray, int], tuple[np.ndarray, int]],
+) -> Path:
+    """A copy of the bundle in `into` whose recordings are `change`d (name, samples, rate)."""
+    for path in bundle.iterdir():
+        if path.suffix == ".wav":
+            samples, rate_hz = soundfile.read(path, dtype="float64")
+            changed, changed_rate_hz = change(path.name, samples, rate_hz)
+            soundfile.write(into / path.name, changed, changed_rate_hz, subtype="PCM_16")
+        else:
+            shutil.copyfile(path, into / path.name)
+    return into
 
 
 def upload(client: httpx.Client, content: bytes, name: str = "bundle.zip") -> httpx.Response:
@@ -97,14 +114,11 @@ def test_an_import_says_what_its_recordings_say_is_miswired(
     client: httpx.Client, example_bundle: Path, tmp_path: Path
 ) -> None:
     # Microphone 1 wired inverted in every recording, and silent in the last one.
-    for path in example_bundle.iterdir():
-        if path.suffix == ".wav":
-            samples, rate_hz = soundfile.read(path, dtype="float64")
-            samples[:, 1] *= 0.0 if path.name == "r1_003.wav" else -1.0
-            soundfile.write(tmp_path / path.name, samples, rate_hz, subtype="PCM_16")
-        else:
-            shutil.copyfile(path, tmp_path / path.name)
-    answer = upload(client, zipped(tmp_path))
+    def miswired(name: str, samples: np.ndarray, rate_hz: int) -> tuple[np.ndarray, int]:
+        samples[:, 1] *= 0.0 if name == "r1_003.wav" else -1.0
+        return samples, rate_hz
+
+    answer = upload(client, zipped(recorded_again(example_bundle, tmp_path, miswired)))
     assert answer.status_code == 201, answer.text
     warnings = answer.json()["warnings"]
     assert len(warnings) == 2
@@ -120,15 +134,11 @@ def test_a_bundle_recorded_at_16_khz_replays_to_its_source(
     client: httpx.Client, example_bundle: Path, tmp_path: Path
 ) -> None:
     # Its observations count lags at 48 kHz (`lag_rate_hz`): the station takes them so.
-    for path in example_bundle.iterdir():
-        if path.suffix == ".wav":
-            samples, rate_hz = soundfile.read(path, dtype="float64")
-            assert rate_hz == 48000
-            slower = scipy.signal.resample_poly(samples, 1, 3, axis=0)
-            soundfile.write(tmp_path / path.name, slower, 16000, subtype="PCM_16")
-        else:
-            shutil.copyfile(path, tmp_path / path.name)
-    answer = upload(client, zipped(tmp_path))
+    def slower(_name: str, samples: np.ndarray, rate_hz: int) -> tuple[np.ndarray, int]:
+        assert rate_hz == 48000
+        return scipy.signal.resample_poly(samples, 1, 3, axis=0), 16000
+
+    answer = upload(client, zipped(recorded_again(example_bundle, tmp_path, slower)))
     assert answer.status_code == 201, answer.text
     assert near_source(victims_of(client, answer.json()["id"]))
 
