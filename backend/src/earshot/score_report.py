@@ -9,6 +9,7 @@ reports each source found or missed, each false candidate, and the totals.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any, TypeVar
@@ -17,7 +18,7 @@ import pydantic
 
 from earshot.export.victims import VictimExport
 from earshot.scoring import MissionScore, score_export
-from earshot.sim.truth import Truth
+from earshot.sim.truth import Truth, read_truth
 
 Model = TypeVar("Model", bound=pydantic.BaseModel)
 
@@ -28,21 +29,23 @@ class ScoreInputError(ValueError):
 
 def read_export(path: Path) -> VictimExport:
     """Read a victim export; raises `ScoreInputError` naming the file and what is wrong."""
-    return _read(path, VictimExport, "an earshot-victims/1 export")
+    return _read(
+        path,
+        lambda file: VictimExport.model_validate_json(file.read_text(encoding="utf-8")),
+        "an earshot-victims/1 export",
+    )
 
 
 def read_truth_file(path: Path) -> Truth:
-    """Read a truth file; raises `ScoreInputError` naming the file and what is wrong."""
-    return _read(path, Truth, "an earshot-truth/1 truth file")
+    """Read a truth file as `sim.truth.read_truth` does; raises `ScoreInputError` if bad."""
+    return _read(path, read_truth, "an earshot-truth/1 truth file")
 
 
-def _read(path: Path, model: type[Model], what: str) -> Model:
+def _read(path: Path, reader: Callable[[Path], Model], what: str) -> Model:
     try:
-        text = path.read_text(encoding="utf-8")
+        return reader(path)
     except OSError as error:
         raise ScoreInputError(f"{path}: cannot read it ({error.strerror or error})") from error
-    try:
-        return model.model_validate_json(text)
     except pydantic.ValidationError as error:
         first = error.errors()[0]
         where = ".".join(str(part) for part in first["loc"]) or "the document"

@@ -61,10 +61,11 @@ def _robot_lines(
         polarity = evidence.polarity_lean()
         if polarity is not None:
             leans.append(polarity.lean)
-    if leans and statistics.median(leans) < POLARITY_LEAN_MAX:
+    median_lean = statistics.median(leans) if leans else None
+    if median_lean is not None and median_lean < POLARITY_LEAN_MAX:
         lines.append(
             f"{robot.id}: below c/4d its microphones hear sound in opposite phase (median"
-            f" lean {statistics.median(leans):+.2f} over {len(leans)} recording(s), where a"
+            f" lean {median_lean:+.2f} over {len(leans)} recording(s), where a"
             " pair wired right leans positive): one microphone is likely wired with"
             " inverted polarity, and every bearing it gives is wrong"
         )

@@ -104,7 +104,7 @@ class WiringEvidence:
         coherence = np.where(heard, np.abs(cross) / np.where(heard, pair_power, 1.0), 0.0)
         coherent = coherence >= COHERENCE_MIN
         count = int(coherent.sum())
-        if self.windows == 0 or count < COHERENT_BINS_MIN:
+        if count < COHERENT_BINS_MIN:  # no window taken leaves every bin at 0
             return None
         cosine = cross[coherent].real / np.abs(cross[coherent])
         return PolarityLean(float(cosine.mean()), count)
