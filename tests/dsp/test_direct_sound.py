@@ -1,3 +1,4 @@
+import itertools
 import math
 
 import numpy as np
@@ -21,20 +22,35 @@ def power(*rows: list[float]) -> np.ndarray:
     return np.array(rows, dtype=np.float32)
 
 
-def test_floor_is_the_minimum_over_the_block_and_the_remembered_windows() -> None:
-    floor = NoiseFloor(memory_windows=2)
-    assert floor.update(power([5, 1], [3, 4])).tolist() == [3, 1]
+def test_a_windows_floor_is_the_minimum_over_the_windows_around_it() -> None:
+    floor = NoiseFloor(memory_windows=2, lookahead_windows=1)
+    # Each window against itself and the one after it, the later windows also against
+    # the two before.
+    assert floor.update(power([5, 1], [3, 4]), power([4, 9])).tolist() == [[3, 1], [3, 1]]
     # remembered: the last two windows, [5, 1] and [3, 4]
-    assert floor.update(power([4, 9])).tolist() == [3, 1]
-    # remembered now: [3, 4] and [4, 9]; [5, 1] is forgotten
-    assert floor.update(power([6, 6])).tolist() == [3, 4]
-    assert floor.update(power([8, 8], [7, 7])).tolist() == [4, 6]
+    assert floor.update(power([4, 9]), power([6, 6], [0, 0])).tolist() == [[3, 1]]
+    # remembered now: [3, 4] and [4, 9]; [5, 1] is forgotten; the stream ends after [6, 6]
+    assert floor.update(power([6, 6])).tolist() == [[3, 4]]
+    assert floor.update(power([8, 8], [7, 7])).tolist() == [[4, 6], [6, 6]]
 
 
-def test_an_empty_first_block_has_a_zero_floor_and_is_not_remembered() -> None:
+def test_an_empty_first_block_has_no_floor_and_is_not_remembered() -> None:
     floor = NoiseFloor()
-    assert floor.update(np.zeros((0, 3), dtype=np.float32)).tolist() == [0, 0, 0]
-    assert floor.update(power([2, 3, 4])).tolist() == [2, 3, 4]
+    assert floor.update(np.zeros((0, 3), dtype=np.float32)).shape == (0, 3)
+    assert floor.update(power([2, 3, 4])).tolist() == [[2, 3, 4]]
+
+
+@pytest.mark.parametrize("cut", [[1] * 12, [3, 3, 3, 3], [12], [5, 1, 6], [2, 0, 10]])
+def test_a_stream_cut_into_any_blocks_has_the_same_floors(cut: list[int]) -> None:
+    rng = np.random.default_rng(3)
+    stream = rng.exponential(1.0, (12, 5)).astype(np.float32)
+    whole = NoiseFloor(memory_windows=4, lookahead_windows=2).update(stream)
+    floor = NoiseFloor(memory_windows=4, lookahead_windows=2)
+    starts = np.cumsum([0, *cut])
+    pieces = [floor.update(stream[a:b], stream[b:]) for a, b in itertools.pairwise(starts)]
+    assert np.array_equal(np.concatenate(pieces), whole)
+    # Window 7's floor is the minimum of windows 3 to 9.
+    assert np.array_equal(whole[7], stream[3:10].min(axis=0))
 
 
 def test_the_tail_falls_by_60_db_over_the_reverberation_time() -> None:

@@ -250,6 +250,36 @@ def test_phat_snr_remembers_the_floor_across_blocks() -> None:
             assert observation.peaks[0].lag_samples == pytest.approx(-10.0, abs=0.3)
 
 
+@pytest.mark.parametrize("windows_per_block", [1, 3, 5])
+def test_a_stream_cut_into_any_blocks_is_heard_alike(windows_per_block: int) -> None:
+    """A live capture hands the estimator a window at a time, a replay 32: both hear the
+    same, each window judged against the windows around it once they are heard."""
+    block, _ = steady_hum_and_calls()
+    window = round(Parameters().window_s * RATE_HZ)
+    params = Parameters(weighting="phat-snr")
+    whole = DelayEstimator(PAIR, params).observe(block)
+    estimator = DelayEstimator(PAIR, params)
+    step = windows_per_block * window
+    cut = [
+        observation
+        for start in range(0, block.frames, step)
+        for observation in estimator.hear(
+            Block(block.samples[:, start : start + step], RATE_HZ, block.start_s + start / RATE_HZ)
+        )
+    ]
+    # Each window waits for the seven after it; the end of the stream judges the rest.
+    assert len(cut) == 1
+    cut += estimator.flush()
+    assert estimator.flush() == []
+    assert len(cut) == len(whole) == 8
+    for one, other in zip(cut, whole, strict=True):
+        assert one.t_s == pytest.approx(other.t_s, abs=1e-9)
+        assert np.allclose(one.evidence, other.evidence, atol=1e-5)
+        assert [p.lag_samples for p in one.peaks] == pytest.approx(
+            [p.lag_samples for p in other.peaks], abs=1e-4
+        )
+
+
 def knocks_in_a_room() -> Block:
     """Knocks at lag +6, each followed by a diffuse tail: incoherent noise at the two mics
     starting 10 dB below the knock and falling by 60 dB over 0.5 s (RT60)."""

@@ -48,8 +48,10 @@ def bearing_records(
                     )
                 continue
             for block in blocks:
-                for observation in estimator.observe(block):
+                for observation in estimator.hear(block):
                     yield bearing_record(robot.id, observation, sectors, params)
+            for observation in estimator.flush():
+                yield bearing_record(robot.id, observation, sectors, params)
 
 
 def bearing_record(

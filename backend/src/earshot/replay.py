@@ -38,14 +38,15 @@ def bundle_measurements(
     for robot in bundle.robots:
         for recording in robot.recordings:
             estimator = recording_estimator(robot, recording, bundle.speed_of_sound_m_s, params)
+            observations = []
             for block in recording.blocks(estimator.layout.window_frames * WINDOWS_PER_READ):
-                joined = join_poses(
-                    robot.id, estimator.observe(block), robot.poses, estimator.geometry
-                )
-                measurements += joined.measurements
-                unposed += joined.unposed
+                observations += estimator.hear(block)
                 if progress is not None:
                     progress(block.duration_s)
+            observations += estimator.flush()  # the recording ends: its last windows
+            joined = join_poses(robot.id, observations, robot.poses, estimator.geometry)
+            measurements += joined.measurements
+            unposed += joined.unposed
     return measurements, unposed
 
 

@@ -32,7 +32,18 @@ from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray
 from earshot.params import Parameters
 
 NOISE_FLOOR_WINDOWS = 8
-"""Windows before the current block that the floor is the minimum over (2 s of 0.25 s)."""
+"""Windows before each window that its floor is the minimum over (2 s of 0.25 s)."""
+
+NOISE_FLOOR_LOOKAHEAD_WINDOWS = 7
+"""Windows after each window that its floor is the minimum over too (1.75 s).
+
+A robot that stops and listens for 2 s hears eight windows; each is judged against the
+quietest of all eight, its last windows' calls against the first windows' quiet and the
+other way round. Judged against the windows before it only, a stop's first calls are
+their own floor: held out 278 of 348 sources found instead of 285, in the random rooms
+79 of 162 instead of 84. The estimator holds each window back until the seven after it
+are heard (`DelayEstimator.observe`), so a stream is judged alike however it is cut
+into blocks, a window at a time as heard live or 32 at a time as replayed."""
 
 NOISE_FLOOR_MARGIN = 3.0
 """A frame's bin holds new sound by how far its power exceeds this × its floor (5 dB).
@@ -47,25 +58,40 @@ above it (see `docs/accuracy.md`, the weighting)."""
 
 
 class NoiseFloor:
-    """Running per-bin minimum of the pair's power over recent analysis windows."""
+    """Running per-bin minimum of the pair's power over the windows around each window."""
 
-    def __init__(self, memory_windows: int = NOISE_FLOOR_WINDOWS) -> None:
-        """A floor that remembers the last `memory_windows` windows of earlier blocks."""
+    def __init__(
+        self,
+        memory_windows: int = NOISE_FLOOR_WINDOWS,
+        lookahead_windows: int = NOISE_FLOOR_LOOKAHEAD_WINDOWS,
+    ) -> None:
+        """A floor over each window and the windows around it (see `update`)."""
         self.memory_windows = memory_windows
+        self.lookahead_windows = lookahead_windows
         self._recent: RealArray | None = None
 
-    def update(self, power: RealArray) -> RealArray:
-        """The floor for a block's windows, given their power (windows, bins); then remember.
+    def update(self, power: RealArray, following: RealArray | None = None) -> RealArray:
+        """The floors (windows, bins) of the stream's next windows, given their power.
 
-        The minimum over the block's windows and the remembered ones before it, so the
-        first block of a recording is judged against itself (a floor of nothing yet is 0).
+        `following` is the power of the windows heard after them (the first
+        `lookahead_windows` count): a window's floor is the minimum over it, the
+        `memory_windows` before it (of earlier calls too) and the `lookahead_windows`
+        after it (in `power` or `following`); the first window of a stream has none
+        before it, the last none after. The windows of `power` are then remembered.
         """
-        history = power if self._recent is None else np.concatenate([self._recent, power])
-        if history.shape[0] == 0:
-            return np.zeros(power.shape[1:], dtype=np.float32)
-        floor: RealArray = history.min(axis=0)
-        self._recent = history[-self.memory_windows :].copy()
-        return floor
+        after = power[:0] if following is None else following[: self.lookahead_windows]
+        earlier = 0 if self._recent is None else self._recent.shape[0]
+        history = np.concatenate(
+            [power[:0] if self._recent is None else self._recent, power, after]
+        )
+        floors: RealArray = np.empty(power.shape, dtype=np.float32)
+        for window in range(power.shape[0]):
+            here = earlier + window
+            start = max(0, here - self.memory_windows)
+            floors[window] = history[start : here + self.lookahead_windows + 1].min(axis=0)
+        if power.shape[0]:
+            self._recent = history[: earlier + power.shape[0]][-self.memory_windows :].copy()
+        return floors
 
 
 @dataclass(frozen=True)
@@ -114,20 +140,31 @@ class DirectSound:
         frame_cross: ComplexArray,
         window_power: RealArray,
         window_cross: ComplexArray,
+        following_power: RealArray | None = None,
     ) -> DirectCross:
-        """The direct-sound cross spectra of a block, from its frames' cross spectra.
+        """The direct-sound cross spectra of the stream's next windows, from their frames'.
 
         `frame_cross` (windows, frames, bins) is each frame's X1·conj(X0), whose magnitude
         is the frame's pair power |X0|·|X1|; `window_power` (windows, bins) the pair's
-        frame-averaged power √(S₀₀S₁₁), from which the floor is updated; `window_cross`
-        the frames' mean cross. Given the room's
+        frame-averaged power √(S₀₀S₁₁), from which the floor is updated (with
+        `following_power`, that of the windows heard after them: see `NoiseFloor`);
+        `window_cross` the frames' mean cross. Given the room's
         `diffuse_coherence`, each frame's bin votes with the phase of its cross less the
         diffuse field's part of its window's (`diffuse_field.diffuse_cross`): what is
         left is the direct sound's. Its share of direct sound is still weighed on its
         whole power.
         """
         windows, per_window, bins = frame_cross.shape
-        floor = NOISE_FLOOR_MARGIN * self.floor.update(window_power)
+        if windows == 0:  # scipy's lfilter of no frames returns a state of ones, not zi
+            nothing = np.zeros((0, per_window, bins), dtype=np.float32)
+            return DirectCross(
+                np.zeros((0, bins), dtype=np.complex64),
+                np.zeros(0, dtype=np.float32),
+                nothing if self.keep_frames else None,
+                nothing.astype(np.complex64) if self.keep_frames else None,
+            )
+        floors = self.floor.update(window_power, following_power)
+        floor = NOISE_FLOOR_MARGIN * np.repeat(floors, per_window, axis=0)
         magnitude = np.abs(frame_cross)
         power = magnitude.reshape(windows * per_window, bins)
         new = np.maximum(power - floor, 0.0)

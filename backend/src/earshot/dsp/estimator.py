@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -11,7 +11,7 @@ import numpy.typing as npt
 
 from earshot.audio.block import Block
 from earshot.dsp.diffuse_field import diffuse_field_coherence
-from earshot.dsp.direct_sound import DirectSound
+from earshot.dsp.direct_sound import NOISE_FLOOR_LOOKAHEAD_WINDOWS, DirectSound
 from earshot.dsp.gcc import diffuse_field_weights, direct_sound_heard, weighted_spectrum
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import Peak, PeakFinder, noise_deviation
@@ -21,7 +21,10 @@ from earshot.dsp.spectra import (
     FrameLayout,
     RealArray,
     WindowSpectra,
-    window_spectra,
+    joined,
+    window_and_frame_spectra,
+    windows_of,
+    with_direct_sound,
 )
 from earshot.params import Parameters
 
@@ -43,6 +46,15 @@ class Observation:
     evidence: RealArray
     noise_deviation: float
     peaks: tuple[Peak, ...]
+
+
+@dataclass(frozen=True)
+class _Waiting:
+    """Windows heard and not yet judged: their spectra, their frames' cross, their middles."""
+
+    spectra: WindowSpectra
+    frame_cross: ComplexArray
+    middles_s: npt.NDArray[np.float64]
 
 
 LAG_RATE_MIN_HZ = 48000.0
@@ -110,33 +122,34 @@ class DelayEstimator:
         self.bin_weights = (
             diffuse_field_weights(coherence) if params.diffuse_field_weighting else None
         )
+        self.lookahead_windows = 0 if self.direct_sound is None else NOISE_FLOOR_LOOKAHEAD_WINDOWS
+        """Windows `hear` holds each window back for: those its floor looks ahead to."""
+        self._waiting: _Waiting | None = None
+
+    def hear(self, block: Block) -> list[Observation]:
+        """The observations of the stream's windows that can be judged, the block heard.
+
+        With `phat-snr`, a window is judged against the windows around it (see
+        `direct_sound.NoiseFloor`): it waits until the `lookahead_windows` after it are
+        heard, so a stream is judged alike however it is cut into blocks. `flush` judges
+        the ones still waiting when the stream ends or pauses. A partial window at the
+        block's end is left out.
+        """
+        return self._observations(*self._heard(block))
+
+    def flush(self) -> list[Observation]:
+        """The observations of the windows still waiting for the ones after them (see `hear`).
+
+        For the end of a stream, or a pause in it: the windows are judged with what came
+        after them; the floor and tail remember them for what comes next.
+        """
+        if self._waiting is None:
+            return []
+        return self._observations(*self._judged(self._waiting.middles_s.size))
 
     def observe(self, block: Block) -> list[Observation]:
-        """One observation per whole analysis window in the block (a partial tail is left)."""
-        self._check(block)
-        spectra = self._spectra(block)
-        weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
-        deviations = np.array([noise_deviation(np.abs(row)) for row in weighted])
-        correlation = self.peak_finder.evidence(weighted)
-        evidence = self._evidence(spectra, correlation, deviations)
-        window_s = self.layout.window_frames / block.sample_rate_hz
-        observations = []
-        for w, energy_dbfs in enumerate(spectra.energy_dbfs):
-            deviation = float(deviations[w])
-            peaks: tuple[Peak, ...] = ()
-            if energy_dbfs >= self.params.energy_threshold_dbfs:
-                peaks = self.peak_finder.find(weighted[w], correlation[w], deviation)
-            observations.append(
-                Observation(
-                    t_s=block.start_s + (w + 0.5) * window_s,
-                    duration_s=window_s,
-                    energy_dbfs=float(energy_dbfs),
-                    evidence=evidence[w],
-                    noise_deviation=deviation,
-                    peaks=peaks,
-                )
-            )
-        return observations
+        """An observation per whole window of a block heard whole: `hear`, then `flush`."""
+        return self.hear(block) + self.flush()
 
     def observe_recording(self, blocks: Iterable[Block]) -> Observation | None:
         """One observation for a whole recording: what a robot that stops and listens says.
@@ -149,12 +162,8 @@ class DelayEstimator:
         weighted_sum: ComplexArray = np.zeros(bins, dtype=np.complex64)
         magnitude_sum: RealArray = np.zeros(bins, dtype=np.float32)
         loud, windows, mean_square_sum = 0, 0, 0.0
-        first_s, last_s = math.inf, -math.inf
-        for block in blocks:
-            self._check(block)
-            spectra = self._spectra(block)
-            if spectra.energy_dbfs.size == 0:
-                continue
+        middles_s: list[float] = []
+        for spectra, middles in self._recording_spectra(blocks):
             weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
             passing = spectra.energy_dbfs >= self.params.energy_threshold_dbfs
             weighted_sum += weighted[passing].sum(axis=0)
@@ -162,12 +171,7 @@ class DelayEstimator:
             loud += int(passing.sum())
             windows += spectra.energy_dbfs.size
             mean_square_sum += float(np.sum(10.0 ** (spectra.energy_dbfs / 10.0)))
-            first_s = min(first_s, block.start_s)
-            last_s = max(
-                last_s,
-                block.start_s
-                + spectra.energy_dbfs.size * self.layout.window_frames / block.sample_rate_hz,
-            )
+            middles_s += middles.tolist()
         if windows == 0:
             return None
         weighted_mean: ComplexArray = (weighted_sum / max(loud, 1)).astype(np.complex64)
@@ -176,6 +180,8 @@ class DelayEstimator:
         peaks: tuple[Peak, ...] = ()
         if loud:
             peaks = self.peak_finder.find(weighted_mean, evidence, deviation)
+        half_window_s = self.layout.window_frames / self.audio_rate_hz / 2.0
+        first_s, last_s = min(middles_s) - half_window_s, max(middles_s) + half_window_s
         return Observation(
             t_s=(first_s + last_s) / 2,
             duration_s=last_s - first_s,
@@ -184,6 +190,85 @@ class DelayEstimator:
             noise_deviation=deviation,
             peaks=peaks,
         )
+
+    def _recording_spectra(
+        self, blocks: Iterable[Block]
+    ) -> Iterator[tuple[WindowSpectra, npt.NDArray[np.float64]]]:
+        """Each block's judged windows' spectra and middles, then those still waiting."""
+        for block in blocks:
+            yield self._heard(block)
+        if self._waiting is not None:
+            yield self._judged(self._waiting.middles_s.size)
+
+    def _heard(self, block: Block) -> tuple[WindowSpectra, npt.NDArray[np.float64]]:
+        """Take a block; the spectra (with their direct sound) and middles of those judged."""
+        self._check(block)
+        window, frame_cross = window_and_frame_spectra(block.samples, self.layout)
+        window_s = self.layout.window_frames / block.sample_rate_hz
+        middles_s: npt.NDArray[np.float64] = block.start_s + window_s * (
+            np.arange(window.energy_dbfs.size, dtype=np.float64) + 0.5
+        )
+        if self.direct_sound is None:
+            return window, middles_s
+        waiting = self._waiting
+        if waiting is not None:
+            window = joined([waiting.spectra, window])
+            frame_cross = np.concatenate([waiting.frame_cross, frame_cross])
+            middles_s = np.concatenate([waiting.middles_s, middles_s])
+        self._waiting = _Waiting(window, frame_cross, middles_s)
+        return self._judged(max(0, middles_s.size - self.lookahead_windows))
+
+    def _judged(self, ready: int) -> tuple[WindowSpectra, npt.NDArray[np.float64]]:
+        """Judge the first `ready` waiting windows, the others lending them their power."""
+        waiting = self._waiting
+        assert waiting is not None
+        assert self.direct_sound is not None
+        rest = slice(ready, None)
+        judged = with_direct_sound(
+            windows_of(waiting.spectra, slice(0, ready)),
+            waiting.frame_cross[:ready],
+            self.direct_sound,
+            windows_of(waiting.spectra, rest),
+        )
+        middles_s = waiting.middles_s[:ready]
+        if ready == waiting.middles_s.size:
+            self._waiting = None
+        else:
+            self._waiting = _Waiting(
+                windows_of(waiting.spectra, rest),
+                waiting.frame_cross[rest],
+                waiting.middles_s[rest],
+            )
+        return judged, middles_s
+
+    def _observations(
+        self, spectra: WindowSpectra, middles_s: npt.NDArray[np.float64]
+    ) -> list[Observation]:
+        """The observations of judged windows: evidence, deviation, peaks of the loud ones."""
+        if middles_s.size == 0:
+            return []
+        weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
+        deviations = np.array([noise_deviation(np.abs(row)) for row in weighted])
+        correlation = self.peak_finder.evidence(weighted)
+        evidence = self._evidence(spectra, correlation, deviations)
+        window_s = self.layout.window_frames / self.audio_rate_hz
+        observations = []
+        for w, energy_dbfs in enumerate(spectra.energy_dbfs):
+            deviation = float(deviations[w])
+            peaks: tuple[Peak, ...] = ()
+            if energy_dbfs >= self.params.energy_threshold_dbfs:
+                peaks = self.peak_finder.find(weighted[w], correlation[w], deviation)
+            observations.append(
+                Observation(
+                    t_s=float(middles_s[w]),
+                    duration_s=window_s,
+                    energy_dbfs=float(energy_dbfs),
+                    evidence=evidence[w],
+                    noise_deviation=deviation,
+                    peaks=peaks,
+                )
+            )
+        return observations
 
     def _evidence(
         self,
@@ -220,10 +305,6 @@ class DelayEstimator:
             deviations[heard],
         )
         return evidence
-
-    def _spectra(self, block: Block) -> WindowSpectra:
-        """The block's window spectra, with their direct sound when the weighting needs it."""
-        return window_spectra(block.samples, self.layout, self.direct_sound)
 
     def _check(self, block: Block) -> None:
         if block.channels != 2:

@@ -112,8 +112,19 @@ def window_spectra(
 ) -> WindowSpectra:
     """Average the cross and auto spectra over the frames of each analysis window.
 
-    With `direct_sound` (the stream's floor and tail), also each window's direct cross.
+    With `direct_sound` (the stream's floor and tail), also each window's direct cross,
+    each window judged against the block's and the stream's earlier windows only.
     """
+    window, frame_cross = window_and_frame_spectra(samples, layout)
+    if direct_sound is None:
+        return window
+    return with_direct_sound(window, frame_cross, direct_sound)
+
+
+def window_and_frame_spectra(
+    samples: RealArray, layout: FrameLayout
+) -> tuple[WindowSpectra, ComplexArray]:
+    """The windows' frame-averaged spectra, and each frame's cross (windows, frames, bins)."""
     spectra = band_spectra(samples, layout)
     x0, x1 = spectra[0], spectra[1]
     frame_cross = x1 * np.conj(x0)
@@ -127,7 +138,42 @@ def window_spectra(
         scale * 0.5 * (power0.sum(axis=1, dtype=np.float64) + power1.sum(axis=1, dtype=np.float64))
     )
     energy_dbfs = 10.0 * np.log10(np.maximum(mean_square, 1e-30) / FULL_SCALE_SINE_POWER)
-    window = WindowSpectra(cross, power0, power1, energy_dbfs)
-    if direct_sound is None:
-        return window
-    return replace(window, direct=direct_sound.weigh(frame_cross, window.pair_power, cross))
+    return WindowSpectra(cross, power0, power1, energy_dbfs), frame_cross
+
+
+def with_direct_sound(
+    window: WindowSpectra,
+    frame_cross: ComplexArray,
+    direct_sound: DirectSound,
+    following: WindowSpectra | None = None,
+) -> WindowSpectra:
+    """The windows' spectra with their direct cross, the stream's next windows in order.
+
+    `following`, the windows heard after them, lends its power to their floors (see
+    `direct_sound.NoiseFloor`).
+    """
+    following_power = None if following is None else following.pair_power
+    direct = direct_sound.weigh(frame_cross, window.pair_power, window.cross, following_power)
+    return replace(window, direct=direct)
+
+
+def joined(parts: list[WindowSpectra]) -> WindowSpectra:
+    """The windows of several spectra (none with direct sound), one after the other."""
+    if len(parts) == 1:
+        return parts[0]
+    return WindowSpectra(
+        np.concatenate([part.cross for part in parts]),
+        np.concatenate([part.power0 for part in parts]),
+        np.concatenate([part.power1 for part in parts]),
+        np.concatenate([part.energy_dbfs for part in parts]),
+    )
+
+
+def windows_of(spectra: WindowSpectra, windows: slice) -> WindowSpectra:
+    """Some of the windows of spectra without direct sound."""
+    return WindowSpectra(
+        spectra.cross[windows],
+        spectra.power0[windows],
+        spectra.power1[windows],
+        spectra.energy_dbfs[windows],
+    )

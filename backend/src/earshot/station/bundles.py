@@ -318,7 +318,8 @@ def _robot_replay(bundle: Bundle, index: int, params: Parameters) -> _RobotRepla
         observations: list[Observation] = []
         try:
             for block in recording.blocks(estimator.layout.window_frames * WINDOWS_PER_READ):
-                observations += estimator.observe(block)
+                observations += estimator.hear(block)
+            observations += estimator.flush()
         except (OSError, RuntimeError, soundfile.LibsndfileError) as error:
             raise InvalidError(f"{recording.name}: {error}") from None
         rate = estimator.geometry.sample_rate_hz  # the rate its lags are counted at
