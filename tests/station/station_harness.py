@@ -56,8 +56,9 @@ class Station:
     def ws_url(self) -> str:
         return f"ws://127.0.0.1:{self.port}"
 
-    def start(self) -> None:
-        self.port = free_port()
+    def start(self, port: int | None = None) -> None:
+        """Start on `port` (a free one by default), and wait until it answers."""
+        self.port = free_port() if port is None else port
         with self.log.open("ab") as log:
             self.process = subprocess.Popen(
                 [str(EARSHOT), "serve", "--db", str(self.db), "--port", str(self.port), *self.args],

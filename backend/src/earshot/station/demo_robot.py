@@ -21,23 +21,22 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import httpx
 import numpy as np
 import numpy.typing as npt
 
 from earshot.audio.block import Block
-from earshot.dsp.estimator import DelayEstimator, Observation
+from earshot.dsp.estimator import DelayEstimator
 from earshot.dsp.geometry import PairGeometry
 from earshot.maps import OccupancyMap, write_ros_map
 from earshot.params import Parameters
 from earshot.poses import Pose
+from earshot.robot_link import StationLink, answer
 from earshot.sim.freefield import PointSource, mic_positions_world, render_free_field
 from earshot.sim.ladar import arena_map
 from earshot.sim.scenario import Room, Wall
 from earshot.sim.signals import knocking, voice, whistle
-from earshot.station.wire import ObservationIn
 
 log = logging.getLogger("earshot.demo")
 
@@ -203,7 +202,7 @@ class DemoRobot:
         rng = np.random.default_rng(seed)
         with httpx.Client(base_url=self.base_url, timeout=30.0) as client:
             self._wait_for_station(client)
-            session = _ok(
+            session = answer(
                 client.post(
                     "/api/sessions",
                     json={
@@ -215,30 +214,39 @@ class DemoRobot:
             self.session_id = int(session["id"])
             base = f"/api/sessions/{self.session_id}"
             self._load_map(client, base)
-            robot = f"{base}/robots/{ROBOT_ID}"
-            _ok(client.put(robot, json={"mics_m": PAIR_M}))
-            geometry = PairGeometry.from_mics(PAIR_M, SAMPLE_RATE_HZ, SPEED_OF_SOUND_M_S)
-            estimator = DelayEstimator(geometry, self.params)
-            clock_s = 0.0
-            for index, leg in enumerate(route()):
-                for t_s, pose in leg.drive_poses:
-                    if not self._sleep(t_s - clock_s):
-                        return
-                    clock_s = t_s
-                    self._send_poses(client, robot, [(t_s, pose)])
-                if not self._sleep(leg.listen_start_s - clock_s):
+            link = StationLink(self.base_url, self.session_id, ROBOT_ID, timeout_s=30.0)
+            try:
+                self._drive_route(link, rng)
+            finally:
+                link.close()
+
+    def _drive_route(self, link: StationLink, rng: np.random.Generator) -> None:
+        """Register the robot, then drive the route and send what it hears at each stop."""
+        link.register(PAIR_M)
+        geometry = PairGeometry.from_mics(PAIR_M, SAMPLE_RATE_HZ, SPEED_OF_SOUND_M_S)
+        estimator = DelayEstimator(geometry, self.params)
+        clock_s = 0.0
+        for index, leg in enumerate(route()):
+            for t_s, pose in leg.drive_poses:
+                if not self._sleep(t_s - clock_s):
                     return
-                start_s = leg.listen_start_s
-                self._send_poses(client, robot, [(start_s, leg.stop)])
-                if not self._sleep(LISTEN_S):
-                    return
-                clock_s = start_s + LISTEN_S
-                self._send_poses(client, robot, [(clock_s, leg.stop)])
-                audio = stop_audio(index, leg.stop, start_s, rng)
-                observations = estimator.observe(audio)
-                if observations:
-                    self._send_observations(client, robot, observations)
-            log.info("the demo robot finished its route")
+                clock_s = t_s
+                self._delivered(link.send_poses([(t_s, pose)]))
+            if not self._sleep(leg.listen_start_s - clock_s):
+                return
+            start_s = leg.listen_start_s
+            self._delivered(link.send_poses([(start_s, leg.stop)]))
+            if not self._sleep(LISTEN_S):
+                return
+            clock_s = start_s + LISTEN_S
+            self._delivered(link.send_poses([(clock_s, leg.stop)]))
+            audio = stop_audio(index, leg.stop, start_s, rng)
+            observations = estimator.observe(audio)
+            if observations:
+                self._delivered(
+                    link.send_observations(observations, SAMPLE_RATE_HZ, SPEED_OF_SOUND_M_S)
+                )
+        log.info("the demo robot finished its route")
 
     def _wait_for_station(self, client: httpx.Client) -> None:
         deadline = time.monotonic() + 30.0
@@ -254,7 +262,7 @@ class DemoRobot:
         with tempfile.TemporaryDirectory(prefix="earshot-demo-map-") as directory:
             yaml_path = Path(directory) / "map.yaml"
             write_ros_map(arena(), yaml_path)
-            _ok(
+            answer(
                 client.put(
                     f"{base}/map",
                     files={
@@ -264,37 +272,11 @@ class DemoRobot:
                 )
             )
 
-    def _next_seq(self) -> int:
-        seq = self._seq
-        self._seq += 1
-        return seq
-
-    def _send_poses(
-        self, client: httpx.Client, robot: str, poses: list[tuple[float, Pose]]
-    ) -> None:
-        rows = [{"t_s": t_s, "x_m": p.x_m, "y_m": p.y_m, "yaw_rad": p.yaw_rad} for t_s, p in poses]
-        _ok(client.post(f"{robot}/poses", json={"seq": self._next_seq(), "poses": rows}))
-
-    def _send_observations(
-        self, client: httpx.Client, robot: str, observations: list[Observation]
-    ) -> None:
-        body = {
-            "seq": self._next_seq(),
-            "sample_rate_hz": SAMPLE_RATE_HZ,
-            "speed_of_sound_m_s": SPEED_OF_SOUND_M_S,
-            "observations": [ObservationIn.of(o).model_dump() for o in observations],
-        }
-        _ok(client.post(f"{robot}/observations", json=body))
-
-
-def _ok(response: httpx.Response) -> dict[str, Any]:
-    if response.status_code >= 300:
-        raise RuntimeError(
-            f"{response.request.method} {response.request.url.path}: "
-            f"{response.status_code} {response.text}"
-        )
-    answer: dict[str, Any] = response.json()
-    return answer
+    @staticmethod
+    def _delivered(taken: bool) -> None:
+        """The demo's station runs beside its robot: a batch it did not take is a fault."""
+        if not taken:
+            raise RuntimeError("the station did not take the robot's batch")
 
 
 def _loopback(host: str) -> bool:
