@@ -13,8 +13,8 @@ CONSOLE_BUILT := frontend/dist/index.html
 CONSOLE_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.config.ts \
 	shared-schema/parameters.schema.json -type f 2>/dev/null)
 
-.PHONY: help setup demo test lint typecheck unit console-check e2e chromium bench bench-accuracy \
-	schema console clean
+.PHONY: help setup demo test lint typecheck unit console-check e2e chromium portaudio bench \
+	bench-accuracy schema console clean
 
 help:
 	@echo "make demo    run the demo mission (sets itself up)"
@@ -54,7 +54,7 @@ lint: setup
 typecheck: setup
 	cd backend && $(UV) run --frozen mypy src
 
-unit: setup
+unit: setup portaudio
 	cd backend && $(UV) run --frozen pytest -q
 
 # The console: its generated types are current, ESLint, tsc (strict), Vitest.
@@ -65,6 +65,12 @@ console-check: $(NODE_SYNCED)
 	cd frontend && npm run --silent test
 
 # Debian's Chromium for the browser tests (Playwright's own download is not used).
+# `earshot listen` captures through PortAudio; its tests feed it from a virtual ALSA input.
+portaudio:
+	@ldconfig -p | grep -q libportaudio.so.2 || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libportaudio2 >/dev/null; } || \
+		{ echo "live capture needs PortAudio (apt-get install libportaudio2)"; exit 2; }
+
 chromium:
 	@command -v chromium >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; } || \

@@ -1,5 +1,5 @@
-# A team's deployment of Earshot: `docker compose up --build` runs the demo mission.
-# The station service (REST, WebSocket, console) replaces this command when it lands.
+# A team's deployment of Earshot: `docker compose up --build` runs the station with the
+# demo mission's simulated robot (`earshot serve --tokens ...` for a real mission).
 services:
   earshot:
     build:

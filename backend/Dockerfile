@@ -9,6 +9,9 @@ FROM python:3.11-slim
 ENV UV_PYTHON_DOWNLOADS=never UV_PROJECT_ENVIRONMENT=/opt/earshot PATH=/opt/earshot/bin:$PATH \
     UV_COMPILE_BYTECODE=1 \
     EARSHOT_CONSOLE_DIR=/app/frontend/dist
+# PortAudio, for `earshot listen` on a robot (`docker run --device /dev/snd ...`).
+RUN apt-get update && apt-get install -y --no-install-recommends libportaudio2 \
+    && rm -rf /var/lib/apt/lists/*
 RUN pip install --no-cache-dir uv
 WORKDIR /app/backend
 COPY backend/pyproject.toml backend/uv.lock ./

@@ -5,7 +5,7 @@ import pytest
 
 from earshot.audio.block import Block
 from earshot.audio.bundle import open_bundle
-from earshot.audio.bundle_writer import RobotTrack, TimedPose, write_bundle
+from earshot.audio.bundle_writer import BundleRecorder, RobotTrack, TimedPose, write_bundle
 from earshot.poses import Pose
 
 
@@ -50,3 +50,47 @@ def test_refuses_to_overwrite_a_bundle(tmp_path: Path) -> None:
     with pytest.raises(FileExistsError):
         write_bundle(tmp_path, "second", [track("r1", 0.0)])
     assert (tmp_path / "session.json").read_text() == before
+
+
+def test_a_recorder_writes_blocks_and_poses_as_they_come(tmp_path: Path) -> None:
+    rng = np.random.default_rng(4)
+    start_s = 1_797_500_000.1234567  # an epoch time, as a live capture stamps it
+    blocks = [
+        Block(
+            (0.5 * rng.uniform(-1, 1, (2, 1200))).astype(np.float32), 48000.0, start_s + i * 0.025
+        )
+        for i in range(4)
+    ]
+    recorder = BundleRecorder(tmp_path / "live", "live", "r7", ((0.0, 0.1), (0.0, -0.1)), 48000.0)
+    assert not (tmp_path / "live").exists()  # nothing on disk before the first block
+    for block in blocks:
+        recorder.add_block(block)
+        recorder.add_poses([TimedPose(block.start_s, Pose(1.0, 2.0, 0.5))])
+    recorder.add_poses([TimedPose(blocks[-1].end_s, Pose(1.5, 2.0, 0.5))])
+    index = recorder.close()
+    assert index is not None
+    bundle = open_bundle(tmp_path / "live")
+    (robot,) = bundle.robots
+    assert robot.id == "r7"
+    (recording,) = robot.recordings
+    # The start to the microsecond, as the pose table: the first pose starts its span.
+    assert recording.start_s == round(start_s, 6) == robot.poses.t_s[0]
+    audio = np.concatenate([b.samples for b in recording.blocks(4800)], axis=1)
+    expected = np.concatenate([b.samples for b in blocks], axis=1)
+    assert np.max(np.abs(audio - expected)) < 2**-22  # 24-bit PCM
+    assert robot.poses.x_m.tolist() == [1.0] * 4 + [1.5]
+    assert bundle.skipped_audio_lines() == []
+
+
+def test_a_recorder_that_heard_nothing_leaves_nothing(tmp_path: Path) -> None:
+    recorder = BundleRecorder(tmp_path / "none", "none", "r1", ((0.0, 0.1), (0.0, -0.1)), 48000.0)
+    assert recorder.close() is None
+    assert not (tmp_path / "none").exists()
+
+
+def test_a_recorder_refuses_a_directory_holding_a_bundle(tmp_path: Path) -> None:
+    write_bundle(tmp_path / "b", "trial", [track("r1", 0.0)])
+    before = sorted(p.name for p in (tmp_path / "b").iterdir())
+    with pytest.raises(FileExistsError, match="already holds a session bundle"):
+        BundleRecorder(tmp_path / "b", "b", "r1", ((0.0, 0.1), (0.0, -0.1)), 48000.0)
+    assert sorted(p.name for p in (tmp_path / "b").iterdir()) == before

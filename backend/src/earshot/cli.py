@@ -89,6 +89,144 @@ def bearings(
 
 
 @app.command()
+def devices() -> None:
+    """List the sound card inputs PortAudio offers, for `earshot listen --device`."""
+    from earshot.audio.capture import CaptureError, input_devices
+
+    try:
+        inputs = input_devices()
+    except CaptureError as error:
+        fail(str(error))
+    if not inputs:
+        fail("PortAudio offers no input at all (is a sound card connected?)")
+    for device in inputs:
+        typer.echo(
+            f"{device.index}: {device.name} ({device.host_api}, {device.input_channels} in, "
+            f"{device.default_rate_hz:g} Hz)"
+        )
+
+
+@app.command()
+def listen(
+    device: Annotated[
+        str | None,
+        typer.Option(help="Input: its index or (part of) its name (`earshot devices`)."),
+    ] = None,
+    rate_hz: Annotated[
+        float | None,
+        typer.Option("--rate-hz", help="Sample rate; the device's own by default.", min=1.0),
+    ] = None,
+    inputs: Annotated[
+        str, typer.Option(help="The device's channels (from 1) of microphones 0 and 1.")
+    ] = "1,2",
+    latency_s: Annotated[
+        float | None,
+        typer.Option(
+            "--latency-s", help="Input buffer to ask for (the device's high latency).", min=0.001
+        ),
+    ] = None,
+    mic_spacing_m: Annotated[
+        float,
+        typer.Option(
+            "--mic-spacing-m", help="A pair across the robot: mic 0 on the left (+y).", min=0.0
+        ),
+    ] = 0.2,
+    mics: Annotated[
+        str | None,
+        typer.Option(help="Or the pair as X0,Y0,X1,Y1 (robot frame, m)."),
+    ] = None,
+    speed_of_sound_m_s: Annotated[float, typer.Option("--speed-of-sound-m-s", min=1.0)] = 343.0,
+    seconds: Annotated[
+        float | None,
+        typer.Option(help="Stop after this much audio (else at Ctrl-C).", min=0.0),
+    ] = None,
+    robot: Annotated[str, typer.Option(help="The robot's id.")] = "r1",
+    pose: Annotated[
+        str | None,
+        typer.Option(help="The robot stands at X,Y,YAW (map frame, m and rad)."),
+    ] = None,
+    poses: Annotated[
+        Path | None,
+        typer.Option(
+            help="Or its poses as CSV rows t_s,x_m,y_m,yaw_rad (robot clock) from a pipe or "
+            "file; - is standard input."
+        ),
+    ] = None,
+    station: Annotated[
+        str | None, typer.Option(help="Send to the station at this URL (needs --session).")
+    ] = None,
+    session: Annotated[int | None, typer.Option(help="The station's session id.")] = None,
+    token: Annotated[
+        str | None,
+        typer.Option(envvar="EARSHOT_ROBOT_TOKEN", help="The robot's token at the station."),
+    ] = None,
+    station_wait_s: Annotated[
+        float,
+        typer.Option(
+            "--station-wait-s", help="How long to wait for the station at start.", min=0.0
+        ),
+    ] = 30.0,
+    bundle: Annotated[
+        Path | None, typer.Option(help="Record a session bundle into this directory.")
+    ] = None,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No bearings on standard output.")] = False,
+    overrides: SetOption = None,
+) -> None:
+    """Listen through a sound card: bearings out, to a station, into a bundle (Ctrl-C stops)."""
+    from earshot.audio.capture import CaptureError
+    from earshot.listen import ListenOptions, listened_lines, numbers, run_listen
+    from earshot.poses import Pose, PoseTableError
+    from earshot.robot_link import LinkError
+
+    params = parameters_from(overrides)
+    try:
+        channels = numbers("--inputs", inputs, 2)
+        pair = numbers("--mics", mics, 4) if mics is not None else None
+        standing = numbers("--pose", pose, 3) if pose is not None else None
+    except ValueError as error:
+        fail(str(error))
+    if not all(channel >= 1 and channel.is_integer() for channel in channels):
+        fail(f"--inputs {inputs!r}: channel numbers count from 1")
+    if pose is not None and poses is not None:
+        fail("--pose and --poses: the robot stands at one pose, or its poses stream in")
+    if (station is None) != (session is None):
+        fail("--station and --session go together: the station's URL and its session id")
+    if (station is not None or bundle is not None) and pose is None and poses is None:
+        fail("--station and --bundle need the robot's poses: --pose X,Y,YAW or --poses FILE")
+    if mics is None and mic_spacing_m <= 0.0:
+        fail("--mic-spacing-m: the microphones must be apart")
+    half = mic_spacing_m / 2.0
+    options = ListenOptions(
+        robot=robot,
+        mics_m=((pair[0], pair[1]), (pair[2], pair[3])) if pair else ((0.0, half), (0.0, -half)),
+        device=device,
+        rate_hz=rate_hz,
+        inputs=(int(channels[0]) - 1, int(channels[1]) - 1),
+        latency_s=latency_s,
+        speed_of_sound_m_s=speed_of_sound_m_s,
+        seconds=seconds,
+        pose=Pose(*standing) if standing is not None else None,
+        poses=poses,
+        station=station,
+        session_id=session,
+        token=token,
+        station_wait_s=station_wait_s,
+        bundle=bundle,
+    )
+
+    def print_bearing(record: dict[str, object]) -> None:
+        sys.stdout.write(json.dumps(record) + "\n")
+        sys.stdout.flush()
+
+    try:
+        listened = run_listen(options, params, None if quiet else print_bearing)
+    except (CaptureError, LinkError, PoseTableError, FileExistsError, OSError, ValueError) as error:
+        fail(str(error))
+    for line in listened_lines(listened):
+        typer.echo(f"earshot: {line}", err=True)
+
+
+@app.command()
 def demo(
     db: DbOption = DEFAULT_DB,
     host: HostOption = "127.0.0.1",

@@ -143,7 +143,7 @@ def read_pose_csv(path: Path) -> PoseTable:
     for line, cells in lines[1:]:
         if not cells:
             continue
-        row = _pose_row(path, line, cells)
+        row = pose_row(path, line, cells)
         if rows and row[0] < rows[-1][0]:
             raise PoseTableError(
                 path,
@@ -159,7 +159,7 @@ def read_pose_csv(path: Path) -> PoseTable:
     return PoseTable(table[:, 0], table[:, 1], table[:, 2], table[:, 3])
 
 
-def _pose_row(path: Path, line: int, cells: list[str]) -> tuple[float, ...]:
+def pose_row(path: Path, line: int, cells: list[str]) -> tuple[float, ...]:
     """Parse one CSV row into four finite floats, or raise `PoseTableError`."""
     if len(cells) != len(POSE_CSV_HEADER):
         raise PoseTableError(
