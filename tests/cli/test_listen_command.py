@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -41,10 +40,9 @@ from station_harness import (
     bearer,
     create_session,
     free_port,
-    tokens_file,
+    running_station,
 )
 
-EARSHOT = Path(sys.executable).with_name("earshot")
 RATE_HZ = 48000
 PAIR_M = ((0.0, 0.1), (0.0, -0.1))
 ROBOT = Pose(1.0, 2.0, 0.5)
@@ -56,7 +54,8 @@ LISTEN = ("listen", "--device", DEVICE, "--latency-s", "4")
 """The virtual input keeps no time: its buffer must hold the whole recording, or ALSA
 overwrites what PortAudio has not read yet (a real sound card says it overflowed)."""
 
-Run = Callable[..., subprocess.CompletedProcess[str]]
+Completed = subprocess.CompletedProcess[str]
+Run = Callable[..., Completed]
 
 
 def expected_lag_samples() -> float:
@@ -117,24 +116,13 @@ def home(tmp_path: Path) -> Path:
 
 
 @pytest.fixture
-def run(home: Path, tmp_path: Path) -> Run:
+def run(home: Path, run_earshot: Run) -> Run:
     """Run `earshot ARGS...` with the virtual input's HOME; `stdin` feeds its input."""
 
-    def run_earshot(
-        *args: str | Path, stdin: str | None = None
-    ) -> subprocess.CompletedProcess[str]:
-        return subprocess.run(
-            [str(EARSHOT), *map(str, args)],
-            capture_output=True,
-            text=True,
-            timeout=120,
-            cwd=tmp_path,
-            env={**os.environ, "HOME": str(home)},
-            input=stdin,
-            check=False,
-        )
+    def run_listening(*args: str | Path | float, stdin: str | None = None) -> Completed:
+        return run_earshot(*args, env={"HOME": str(home)}, stdin=stdin)
 
-    return run_earshot
+    return run_listening
 
 
 def records(result: subprocess.CompletedProcess[str]) -> list[dict[str, Any]]:
@@ -272,15 +260,9 @@ def test_an_existing_bundle_is_left_as_it_was(
 
 
 @pytest.fixture
-def station(tmp_path: Path) -> Any:
-    station = Station(
-        tmp_path / "var" / "earshot.db",
-        tmp_path / "station.log",
-        ("--tokens", str(tokens_file(tmp_path))),
-    )
-    station.start()
-    yield station
-    station.stop()
+def station(tmp_path: Path) -> Iterator[Station]:
+    with running_station(tmp_path, tokens=True) as station:
+        yield station
 
 
 def test_listen_feeds_the_station_and_a_restart_numbers_on(run: Run, station: Station) -> None:

@@ -116,8 +116,10 @@ def free_port() -> int:
 
 
 @contextlib.contextmanager
-def running_station(directory: Path) -> Iterator[Station]:
-    station = Station(directory / "var" / "earshot.db", directory / "station.log")
+def running_station(directory: Path, tokens: bool = False) -> Iterator[Station]:
+    """A station on a database in `directory`; with `tokens`, those of `tokens_file`."""
+    args = ("--tokens", str(tokens_file(directory))) if tokens else ()
+    station = Station(directory / "var" / "earshot.db", directory / "station.log", args)
     station.start()
     try:
         yield station

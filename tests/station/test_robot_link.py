@@ -15,7 +15,7 @@ from station_harness import (
     Station,
     bearer,
     create_session,
-    tokens_file,
+    running_station,
 )
 
 from earshot.poses import Pose
@@ -24,14 +24,8 @@ from earshot.robot_link import LinkError, StationLink
 
 @pytest.fixture
 def station(tmp_path: Path) -> Iterator[Station]:
-    station = Station(
-        tmp_path / "var" / "earshot.db",
-        tmp_path / "station.log",
-        ("--tokens", str(tokens_file(tmp_path))),
-    )
-    station.start()
-    yield station
-    station.stop()
+    with running_station(tmp_path, tokens=True) as station:
+        yield station
 
 
 def robots(station: Station, session_id: int) -> dict[str, dict[str, object]]:

@@ -163,7 +163,7 @@ def listen(
     station_wait_s: Annotated[
         float,
         typer.Option(
-            "--station-wait-s", help="How long to wait for the station at start.", min=0.0
+            "--station-wait-s", help="How long to wait for the station, at start and end.", min=0.0
         ),
     ] = 30.0,
     bundle: Annotated[
