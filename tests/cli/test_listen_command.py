@@ -107,7 +107,7 @@ def home(tmp_path: Path) -> Path:
     home = tmp_path / "home"
     home.mkdir()
     samples = recorded_pair()
-    (home / "pair.raw").write_bytes(samples.T.astype("<i2").tobytes())
+    feed(home, samples)
     (home / ".asoundrc").write_text(
         ASOUNDRC.format(device=DEVICE, rate=RATE_HZ, channels=2, infile=home / "pair.raw")
     )
@@ -123,6 +123,11 @@ def run(home: Path, run_earshot: Run) -> Run:
         return run_earshot(*args, env={"HOME": str(home)}, stdin=stdin)
 
     return run_listening
+
+
+def feed(home: Path, samples: np.ndarray[Any, Any]) -> None:
+    """Put (2, frames) int16 samples in the virtual input."""
+    (home / "pair.raw").write_bytes(samples.T.astype("<i2").tobytes())
 
 
 def records(result: subprocess.CompletedProcess[str]) -> list[dict[str, Any]]:
@@ -151,6 +156,35 @@ def test_listen_hears_the_voice_at_its_lag(run: Run) -> None:
     lags = [record["peaks"][0]["lag_s"] * RATE_HZ for record in heard if record["peaks"]]
     assert len(lags) >= 6
     assert np.median(np.abs(np.array(lags) - expected)) < 0.3
+
+
+def test_a_pair_wired_right_is_not_said_to_be_miswired(run: Run) -> None:
+    result = run(*LISTEN, "--seconds", SECONDS, "--quiet")
+    assert result.returncode == 0, result.stderr
+    assert result.stderr.splitlines() == ["earshot: listened 2.00 s: 8 windows"]
+
+
+@pytest.mark.parametrize(
+    ("channel_1", "line"),
+    [
+        (
+            lambda samples: -samples,
+            "r1: below c/4d its microphones hear sound in opposite phase",
+        ),
+        (
+            np.zeros_like,
+            "the capture: channel 1 (microphone 1 of r1) is silent in the band",
+        ),
+    ],
+)
+def test_a_miswired_pair_is_said_so_at_the_end(
+    run: Run, home: Path, channel_1: Callable[[Any], Any], line: str
+) -> None:
+    samples = recorded_pair()
+    feed(home, np.stack([samples[0], channel_1(samples[1])]))
+    result = run(*LISTEN, "--seconds", SECONDS, "--quiet")
+    assert result.returncode == 0, result.stderr
+    assert line in result.stderr
 
 
 def test_the_pairs_channels_are_the_inputs_asked_for(run: Run) -> None:

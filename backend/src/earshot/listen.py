@@ -22,7 +22,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -33,9 +33,11 @@ from earshot.bearings import bearing_record
 from earshot.dsp.estimator import DelayEstimator, Observation, lag_rate_hz
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import SectorMap
+from earshot.dsp.wiring import WiringEvidence
 from earshot.params import Parameters
 from earshot.poses import POSE_CSV_HEADER, Pose, PoseTableError, pose_row
 from earshot.robot_link import LinkError, StationLink
+from earshot.wiring_check import channel_line, polarity_line, wiring_evidence
 
 BATCH_S = 1.0
 """Audio a batch to the station holds: a second, four windows of 0.25 s."""
@@ -188,6 +190,9 @@ class Listened:
     batches_sent: int = 0
     batches_pending: int = 0
     bundle: Path | None = None
+    wiring: list[str] = field(default_factory=list)
+    """What the audio says is wrong with the pair (`wiring_check`): a dead channel, a
+    microphone wired with inverted polarity."""
 
 
 class Listener:
@@ -202,8 +207,9 @@ class Listener:
         link: BackgroundLink | None = None,
         recorder: BundleRecorder | None = None,
         bearings: Callable[[dict[str, Any]], None] | None = None,
+        wiring: WiringEvidence | None = None,
     ) -> None:
-        """`bearings` takes each window's bearing record; the others as the module says."""
+        """The parts of a run: see the module; `wiring` gathers the audio's wiring evidence."""
         self.robot = robot
         self.estimator = estimator
         self.params = params
@@ -211,6 +217,7 @@ class Listener:
         self.link = link
         self.recorder = recorder
         self.bearings = bearings
+        self.wiring = wiring
         self.listened = Listened(bundle=None if recorder is None else recorder.directory)
         self._sectors = SectorMap(estimator.geometry, params.sector_width_rad)
         self._unsent: list[Observation] = []
@@ -221,6 +228,8 @@ class Listener:
         """Take one block: record it, estimate the windows that can be, pass them on."""
         if self.recorder is not None:
             self.recorder.add_block(block)
+        if self.wiring is not None:
+            self.wiring.add(block.samples)
         self.listened.seconds += block.duration_s
         self._pass_on(self.estimator.hear(block))
         if self.poses is not None:
@@ -247,11 +256,22 @@ class Listener:
             self.link.submit(self._unsent_poses, self._unsent)
         self._unsent, self._unsent_poses = [], []
 
+    def _wiring_lines(self) -> list[str]:
+        if self.wiring is None:
+            return []
+        polarity = self.wiring.polarity_lean()
+        lines = [
+            channel_line("the capture", self.robot, self.wiring),
+            polarity_line(self.robot, [] if polarity is None else [polarity.lean]),
+        ]
+        return [line for line in lines if line is not None]
+
     def finish(self, overflows: int, wait_s: float) -> Listened:
         """Send what is left (waiting up to `wait_s`), close the bundle; what the run did."""
         self.listened.overflows = overflows
         try:
             self._pass_on(self.estimator.flush())  # the windows waiting for the ones after
+            self.listened.wiring = self._wiring_lines()
             if self.recorder is not None:
                 self.recorder.close()
         finally:
@@ -333,7 +353,10 @@ def run_listen(
         if link is not None:
             link.register(options.mics_m, options.station_wait_s)
             sender = BackgroundLink(link, geometry.sample_rate_hz, geometry.speed_of_sound_m_s)
-        listener = Listener(options.robot, estimator, params, feed, sender, recorder, bearings)
+        wiring = wiring_evidence(rate_hz, options.mics_m, options.speed_of_sound_m_s, params)
+        listener = Listener(
+            options.robot, estimator, params, feed, sender, recorder, bearings, wiring
+        )
         try:
             with capture:
                 for block in capture.blocks(options.seconds):
@@ -350,7 +373,7 @@ def run_listen(
 
 def listened_lines(listened: Listened) -> list[str]:
     """What a run did, for the operator: audio, windows, lost blocks, batches, bundle."""
-    lines = [f"listened {listened.seconds:.2f} s: {listened.windows} windows"]
+    lines = [f"listened {listened.seconds:.2f} s: {listened.windows} windows", *listened.wiring]
     if listened.overflows:
         lines.append(
             f"{listened.overflows} blocks came late: PortAudio lost audio before them "
