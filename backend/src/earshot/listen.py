@@ -15,7 +15,6 @@ Unix epoch, see `audio.capture`), from a file or a pipe, or the robot stands at 
 from __future__ import annotations
 
 import csv
-import io
 import math
 import queue
 import sys
@@ -73,7 +72,7 @@ class PoseStream:
     times non-decreasing; a bad row stops the stream: `rows` raises its PoseTableError.
     """
 
-    def __init__(self, stream: io.TextIOBase | Any, name: Path) -> None:
+    def __init__(self, stream: Iterable[str], name: Path) -> None:
         """Start reading `stream` (named `name` in errors) on a daemon thread."""
         self.name = name
         self._rows: queue.Queue[TimedPose | PoseTableError] = queue.Queue()
