@@ -222,6 +222,9 @@ def listen(
         listened = run_listen(options, params, None if quiet else print_bearing)
     except (CaptureError, LinkError, PoseTableError, FileExistsError, OSError, ValueError) as error:
         fail(str(error))
+    except KeyboardInterrupt:  # while waiting for the station (the bundle is closed first)
+        typer.echo("earshot: interrupted before the station took everything", err=True)
+        raise typer.Exit(130) from None
     for line in listened_lines(listened):
         typer.echo(f"earshot: {line}", err=True)
 
