@@ -301,9 +301,8 @@ def plot_snr_curve(path: Path, curve: Curve) -> None:
 
 def observe_all(estimator: DelayEstimator, blocks: list[Block]) -> None:
     """Run the estimator over every block, as a live agent does."""
-    for block in blocks:
-        estimator.hear(block)
-    estimator.flush()
+    for _ in estimator.observe_stream(blocks):
+        pass
 
 
 def throughput(setup: Setup, console: Console) -> None:

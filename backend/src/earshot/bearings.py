@@ -47,10 +47,7 @@ def bearing_records(
                         robot.id, summary, sectors, params
                     )
                 continue
-            for block in blocks:
-                for observation in estimator.hear(block):
-                    yield bearing_record(robot.id, observation, sectors, params)
-            for observation in estimator.flush():
+            for observation in estimator.observe_stream(blocks):
                 yield bearing_record(robot.id, observation, sectors, params)
 
 

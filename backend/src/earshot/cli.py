@@ -193,8 +193,6 @@ def listen(
         fail("--station and --session go together: the station's URL and its session id")
     if (station is not None or bundle is not None) and pose is None and poses is None:
         fail("--station and --bundle need the robot's poses: --pose X,Y,YAW or --poses FILE")
-    if mics is None and mic_spacing_m <= 0.0:
-        fail("--mic-spacing-m: the microphones must be apart")
     half = mic_spacing_m / 2.0
     options = ListenOptions(
         robot=robot,

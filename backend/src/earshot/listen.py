@@ -138,6 +138,16 @@ class BackgroundLink:
         self._thread = threading.Thread(target=self._run, name="station-link", daemon=True)
         self._thread.start()
 
+    @property
+    def sent(self) -> int:
+        """Batches the station has taken."""
+        return self.link.sent
+
+    @property
+    def pending(self) -> int:
+        """Batches queued and not yet taken (those handed over and not sent yet aside)."""
+        return self.link.pending
+
     def submit(self, poses: list[TimedPose], observations: list[Observation]) -> None:
         """Hand poses and observations over for sending; LinkError if the station refused."""
         self._raise_failure()
@@ -277,8 +287,8 @@ class Listener:
             if self.link is not None:
                 self.send()
                 self.link.close(wait_s)
-                self.listened.batches_sent = self.link.link.sent
-                self.listened.batches_pending = self.link.link.pending
+                self.listened.batches_sent = self.link.sent
+                self.listened.batches_pending = self.link.pending
         return self.listened
 
 

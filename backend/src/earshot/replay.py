@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 
+from earshot.audio.block import Block
 from earshot.audio.bundle import Bundle
 from earshot.bearings import WINDOWS_PER_READ, recording_estimator
 from earshot.export.victims import SignsOfLife, Victim, VictimExport, utc_now_iso
@@ -38,16 +39,20 @@ def bundle_measurements(
     for robot in bundle.robots:
         for recording in robot.recordings:
             estimator = recording_estimator(robot, recording, bundle.speed_of_sound_m_s, params)
-            observations = []
-            for block in recording.blocks(estimator.layout.window_frames * WINDOWS_PER_READ):
-                observations += estimator.hear(block)
-                if progress is not None:
-                    progress(block.duration_s)
-            observations += estimator.flush()  # the recording ends: its last windows
+            blocks = recording.blocks(estimator.layout.window_frames * WINDOWS_PER_READ)
+            observations = list(estimator.observe_stream(_reported(blocks, progress)))
             joined = join_poses(robot.id, observations, robot.poses, estimator.geometry)
             measurements += joined.measurements
             unposed += joined.unposed
     return measurements, unposed
+
+
+def _reported(blocks: Iterable[Block], progress: Progress | None) -> Iterator[Block]:
+    """The blocks, each said to `progress` (its seconds) once it is taken."""
+    for block in blocks:
+        yield block
+        if progress is not None:
+            progress(block.duration_s)
 
 
 def mission_grid(

@@ -7,11 +7,11 @@ analysis window (or any number of frames), its two channels the pair's microphon
 order, its `start_s` on the robot clock. That clock counts the sound card's frames from
 the first block, anchored once to the computer's clock (seconds since the Unix epoch, as
 a robot's navigation stamps its poses) when that block arrives, so within the input's
-latency (tens of milliseconds); the blocks are contiguous and exactly as far apart as
-their samples, and a sound card's crystal runs within about 50 ppm of the computer's,
-0.2 s in an hour. A block PortAudio could not deliver in time (the listener
-was slower than the sound card) is counted in `Capture.overflows`: samples were lost
-before it.
+latency (PortAudio's "high" latency for the device by default); the blocks are
+contiguous and exactly as far apart as their samples, and a crystal specified to
+±50 ppm drifts up to 0.18 s an hour from the computer's clock. A block PortAudio could
+not deliver in time (the listener was slower than the sound card) is counted in
+`Capture.overflows`: samples were lost before it.
 """
 
 from __future__ import annotations

@@ -145,11 +145,17 @@ class DelayEstimator:
         """
         if self._waiting is None:
             return []
-        return self._observations(*self._judged(self._waiting.middles_s.size))
+        return self._observations(*self._judged_rest())
 
     def observe(self, block: Block) -> list[Observation]:
         """An observation per whole window of a block heard whole: `hear`, then `flush`."""
         return self.hear(block) + self.flush()
+
+    def observe_stream(self, blocks: Iterable[Block]) -> Iterator[Observation]:
+        """An observation per whole window of a recording's blocks: `hear` each, then `flush`."""
+        for block in blocks:
+            yield from self.hear(block)
+        yield from self.flush()
 
     def observe_recording(self, blocks: Iterable[Block]) -> Observation | None:
         """One observation for a whole recording: what a robot that stops and listens says.
@@ -198,7 +204,7 @@ class DelayEstimator:
         for block in blocks:
             yield self._heard(block)
         if self._waiting is not None:
-            yield self._judged(self._waiting.middles_s.size)
+            yield self._judged_rest()
 
     def _heard(self, block: Block) -> tuple[WindowSpectra, npt.NDArray[np.float64]]:
         """Take a block; the spectra (with their direct sound) and middles of those judged."""
@@ -224,22 +230,25 @@ class DelayEstimator:
         assert waiting is not None
         assert self.direct_sound is not None
         rest = slice(ready, None)
+        following = windows_of(waiting.spectra, rest)
         judged = with_direct_sound(
             windows_of(waiting.spectra, slice(0, ready)),
             waiting.frame_cross[:ready],
             self.direct_sound,
-            windows_of(waiting.spectra, rest),
+            following,
         )
         middles_s = waiting.middles_s[:ready]
-        if ready == waiting.middles_s.size:
-            self._waiting = None
-        else:
-            self._waiting = _Waiting(
-                windows_of(waiting.spectra, rest),
-                waiting.frame_cross[rest],
-                waiting.middles_s[rest],
-            )
+        self._waiting = (
+            None
+            if ready == waiting.middles_s.size
+            else _Waiting(following, waiting.frame_cross[rest], waiting.middles_s[rest])
+        )
         return judged, middles_s
+
+    def _judged_rest(self) -> tuple[WindowSpectra, npt.NDArray[np.float64]]:
+        """Judge every waiting window (the stream ends or pauses)."""
+        assert self._waiting is not None
+        return self._judged(self._waiting.middles_s.size)
 
     def _observations(
         self, spectra: WindowSpectra, middles_s: npt.NDArray[np.float64]

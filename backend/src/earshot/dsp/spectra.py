@@ -107,18 +107,9 @@ def band_spectra(samples: RealArray, layout: FrameLayout) -> ComplexArray:
     return windowed
 
 
-def window_spectra(
-    samples: RealArray, layout: FrameLayout, direct_sound: DirectSound | None = None
-) -> WindowSpectra:
-    """Average the cross and auto spectra over the frames of each analysis window.
-
-    With `direct_sound` (the stream's floor and tail), also each window's direct cross,
-    each window judged against the block's and the stream's earlier windows only.
-    """
-    window, frame_cross = window_and_frame_spectra(samples, layout)
-    if direct_sound is None:
-        return window
-    return with_direct_sound(window, frame_cross, direct_sound)
+def window_spectra(samples: RealArray, layout: FrameLayout) -> WindowSpectra:
+    """Average the cross and auto spectra over the frames of each analysis window."""
+    return window_and_frame_spectra(samples, layout)[0]
 
 
 def window_and_frame_spectra(

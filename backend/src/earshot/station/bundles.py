@@ -315,11 +315,9 @@ def _robot_replay(bundle: Bundle, index: int, params: Parameters) -> _RobotRepla
     batches: list[tuple[float, list[Observation]]] = []
     for recording in robot.recordings:
         estimator = recording_estimator(robot, recording, bundle.speed_of_sound_m_s, params)
-        observations: list[Observation] = []
+        blocks = recording.blocks(estimator.layout.window_frames * WINDOWS_PER_READ)
         try:
-            for block in recording.blocks(estimator.layout.window_frames * WINDOWS_PER_READ):
-                observations += estimator.hear(block)
-            observations += estimator.flush()
+            observations = list(estimator.observe_stream(blocks))
         except (OSError, RuntimeError, soundfile.LibsndfileError) as error:
             raise InvalidError(f"{recording.name}: {error}") from None
         rate = estimator.geometry.sample_rate_hz  # the rate its lags are counted at
