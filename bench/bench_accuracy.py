@@ -284,8 +284,11 @@ def cached_bundle(
 
 
 def scenario_key(path: Path) -> str:
-    """A hash of the scenario file and of the code that simulates and writes it."""
+    """A hash of the scenario file, its sources' recordings and the code that simulates it."""
     digest = hashlib.sha256(path.read_bytes())
+    for source in load_scenario(path).sources:
+        if source.recording is not None:
+            digest.update(Path(source.recording).read_bytes())
     package = Path(earshot.__file__).parent
     code = [*sorted((package / "sim").glob("*.py")), package / "audio" / "bundle_writer.py"]
     for source in [*code, package / "maps.py"]:

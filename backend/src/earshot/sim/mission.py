@@ -28,9 +28,10 @@ from earshot.sim.egonoise import fan_hum, motor_noise
 from earshot.sim.freefield import add_white_noise, limit_peaks, mic_positions_world
 from earshot.sim.ladar import arena_map
 from earshot.sim.propagation import EDGE_FRAMES, FreeField, Propagation, Response
+from earshot.sim.recorded import RecordingError, recorded_signal
 from earshot.sim.rooms import RoomError, reverberant_room
 from earshot.sim.route import TimedLeg, plan_route
-from earshot.sim.scenario import EgoNoise, Robot, Scenario, ScenarioError, load_scenario
+from earshot.sim.scenario import EgoNoise, Robot, Scenario, ScenarioError, Source, load_scenario
 from earshot.sim.signals import SIGNAL_KINDS
 from earshot.sim.truth import (
     TRUTH_FILE,
@@ -119,6 +120,8 @@ def simulate_command(scenario_path: Path, out: Path) -> list[str]:
         written = simulate_to_bundle(scenario, out)
     except RoomError as error:
         raise ScenarioError(scenario_path, "room.rt60_s", str(error)) from error
+    except RecordingError as error:  # a recording changed since it was checked
+        raise ScenarioError(scenario_path, "sources", str(error)) from error
     wavs = [path for path in written if path.suffix == ".wav"]
     acoustics = f"RT60 {scenario.room.rt60_s:g} s" if scenario.room.rt60_s > 0 else "free field"
     size_x_m, size_y_m = scenario.room.size_m
@@ -137,7 +140,10 @@ def _truth(scenario: Scenario, tracks: list[RobotTrack]) -> Truth:
         format=TRUTH_FORMAT,
         scenario=scenario.name,
         tier=scenario.tier,
-        sources=[TruthSource.model_validate(source.model_dump()) for source in scenario.sources],
+        sources=[
+            TruthSource.model_validate(source.model_dump(exclude={"recording"}))
+            for source in scenario.sources
+        ],
         robots=[
             TruthRobot(
                 id=track.id,
@@ -187,7 +193,7 @@ def _record(
         responses = propagation.responses((source.x_m, source.y_m, source.height_m), mics_world_m)
         history = max(response.history_frames for response in responses)
         duration_s = (history + frames + EDGE_FRAMES) / rate_hz
-        signal = _rms(source.level_dbfs) * SIGNAL_KINDS[source.kind](rate_hz, duration_s, rng)
+        signal = _rms(source.level_dbfs) * _emission(source, rate_hz, duration_s, rng)
         for number, piece in enumerate(pieces):
             for mic in range(2):
                 response = responses[2 * number + mic]
@@ -201,6 +207,18 @@ def _record(
     if robot.ego_noise is not None:
         heard += _ego_noise(robot, robot.ego_noise, leg.driving, scenario, frames, rng)
     return Block(limit_peaks(heard).astype(np.float32), float(rate_hz), leg.start_s)
+
+
+def _emission(
+    source: Source, rate_hz: float, duration_s: float, rng: np.random.Generator
+) -> FloatArray:
+    """What a source sounds over `duration_s`, at unit RMS while sounding.
+
+    Its recording's loop (`sim.recorded`), or a fresh draw of its kind's signal.
+    """
+    if source.recording is not None:
+        return recorded_signal(Path(source.recording), rate_hz, duration_s, rng)
+    return SIGNAL_KINDS[source.kind](rate_hz, duration_s, rng)
 
 
 def _pieces(leg: TimedLeg, frames: int, rate_hz: int) -> list[_Piece]:

@@ -21,6 +21,8 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
+from earshot.sim.recorded import RecordingError, check_recording
+
 SourceKind = Literal["voice", "knocking", "whistle", "beeper", "broadband"]
 """The source signals of `sim.signals.SIGNAL_KINDS`."""
 
@@ -120,6 +122,15 @@ class Source(BaseModel):
         ge=-120.0,
         le=0.0,
         description="RMS level while sounding, 1 m from the source, dBFS (a full-scale sine is 0).",
+    )
+    recording: str | None = Field(
+        None,
+        min_length=1,
+        description=(
+            "A sound file (WAV, FLAC, ...; its path relative to the scenario file) the source"
+            " plays in a loop instead of the synthetic signal of its kind; the kind still"
+            " says what it is (sim.recorded)."
+        ),
     )
 
 
@@ -296,7 +307,7 @@ def load_scenario(path: Path) -> Scenario:
     if not isinstance(document, dict):
         raise ScenarioError(path, None, "must be a mapping of keys (name, room, sources, ...)")
     try:
-        return Scenario.model_validate_json(json.dumps(document, default=str), strict=True)
+        scenario = Scenario.model_validate_json(json.dumps(document, default=str), strict=True)
     except ValidationError as error:
         first = error.errors(include_url=False)[0]
         context = first.get("ctx") or {}
@@ -306,6 +317,23 @@ def load_scenario(path: Path) -> Scenario:
         shown = scalar and first["type"] not in {"missing", "scenario_geometry"}
         detail = f" (found {json.dumps(found)})" if shown else ""
         raise ScenarioError(path, where, f"{first['msg']}{detail}") from error
+    return _with_recordings_found(path, scenario)
+
+
+def _with_recordings_found(path: Path, scenario: Scenario) -> Scenario:
+    """The scenario with its sources' recordings as paths from here, each checked readable."""
+    sources = []
+    for number, source in enumerate(scenario.sources):
+        if source.recording is not None:
+            recording = path.parent / source.recording
+            try:
+                check_recording(recording)
+            except RecordingError as error:
+                problem = str(error).removeprefix(f"{recording}: ")
+                raise ScenarioError(path, f"sources[{number}].recording", problem) from error
+            source = source.model_copy(update={"recording": str(recording)})
+        sources.append(source)
+    return scenario.model_copy(update={"sources": sources})
 
 
 def distance_to_segment_m(
