@@ -13,14 +13,15 @@ CONSOLE_BUILT := frontend/dist/index.html
 CONSOLE_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.config.ts \
 	shared-schema/parameters.schema.json -type f 2>/dev/null)
 
-.PHONY: help setup demo test lint typecheck unit console-check e2e chromium portaudio bench \
-	bench-accuracy schema console clean
+.PHONY: help setup demo test lint typecheck unit console-check e2e chromium portaudio espeak bench \
+	bench-accuracy bench-accuracy-speech schema console clean
 
 help:
 	@echo "make demo    run the demo mission (sets itself up)"
 	@echo "make test    lint, types, contracts and all tests (sets itself up)"
 	@echo "make bench   benchmarks: delay estimation, fusion, store, station latency, console drawing"
 	@echo "make bench-accuracy  localisation accuracy over the scenario suite, per sensor model"
+	@echo "make bench-accuracy-speech  the same with every voice saying real speech (espeak-ng)"
 	@echo "make schema  regenerate shared-schema/ from the backend's models"
 	@echo "make console build the operator console (Node.js): the station serves it at /"
 	@echo "make e2e     the console's browser tests (Chromium) against a live demo station"
@@ -81,10 +82,12 @@ e2e: setup console chromium
 
 test: lint typecheck unit console-check e2e
 
-bench: setup console chromium
+espeak:
 	@command -v espeak-ng >/dev/null || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
 		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq espeak-ng >/dev/null; } || \
 		echo "espeak-ng unavailable: the speech curve falls back to the synthetic voice"
+
+bench: setup console chromium espeak
 	cd backend && $(UV) run --frozen python ../bench/bench_delay.py --out ../bench/out
 	cd backend && $(UV) run --frozen python ../bench/bench_fusion.py
 	cd backend && $(UV) run --frozen python ../bench/bench_store.py
@@ -93,6 +96,10 @@ bench: setup console chromium
 
 bench-accuracy: setup
 	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py --held-out 12 --random-rooms 100
+
+bench-accuracy-speech: setup espeak
+	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py --held-out 12 --random-rooms 100 \
+		--models log-odds --real-speech
 
 schema: setup
 	$(EARSHOT) schema --write

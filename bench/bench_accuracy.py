@@ -26,7 +26,10 @@ often as at 48 kHz, and what the estimator and the map count in samples must not
 depend on it. With ``--random-rooms N`` N rooms drawn at random (see `random_rooms`,
 seeds from ``--rooms-seed``) are scored too, pooled in a table of their own: geometry
 no default was chosen on; with ``--lying-victims`` their victims lie below the robots'
-pairs (cached apart, in random-rooms-lying/).
+pairs (cached apart, in random-rooms-lying/). With ``--real-speech`` every voice, in the
+suite and in the random rooms, says espeak-ng's speech (`speech.write_calls`, written to
+real-speech.wav under ``--out``) instead of `sim.signals.voice`, the voice the defaults
+were chosen on (cached and written apart, with -speech in the names).
 """
 
 from __future__ import annotations
@@ -59,10 +62,11 @@ from earshot.params import Parameters, SensorModelName, with_overrides
 from earshot.replay import replay_bundle
 from earshot.scoring import MATCH_RADIUS_M, score_export
 from earshot.sim.mission import simulate_to_bundle
-from earshot.sim.scenario import load_scenario
+from earshot.sim.scenario import Source, load_scenario
 from earshot.sim.truth import TRUTH_FILE, read_truth
 from parameter_settings import add_settings_option, checked_settings
 from random_rooms import write_random_rooms
+from speech import write_calls
 
 REPO = Path(__file__).resolve().parents[1]
 SUITE = REPO / "tests" / "scenarios"
@@ -72,6 +76,8 @@ WORKERS = 2
 HELD_OUT_STEP = 1000
 """Seed offsets between the held-out draws."""
 KEY_FILE = "scenario.sha256"
+REAL_SPEECH_S = 120.0
+"""How long the voices' recording is: each leg plays it from a random offset."""
 
 
 @dataclass(frozen=True)
@@ -125,6 +131,11 @@ def main() -> None:
         action="store_true",
         help="the random rooms' victims lie below the robots' pairs (see random_rooms.py)",
     )
+    parser.add_argument(
+        "--real-speech",
+        action="store_true",
+        help="every voice says espeak-ng's speech instead of the synthetic voice",
+    )
     add_settings_option(parser)
     args = parser.parse_args()
     checked_settings(parser, args)
@@ -142,6 +153,16 @@ def main() -> None:
     if args.sample_rate is not None and not 8000 <= args.sample_rate <= 192000:
         parser.error(f"--sample-rate takes 8000 to 192000 Hz; got {args.sample_rate}")
     rate = args.sample_rate
+    speech: Path | None = None
+    if args.real_speech:
+        if shutil.which("espeak-ng") is None:
+            parser.error(
+                "--real-speech needs espeak-ng on PATH (Debian: apt-get install espeak-ng)"
+            )
+        speech = args.out / "real-speech.wav"
+        if not speech.is_file():
+            args.out.mkdir(parents=True, exist_ok=True)
+            write_calls(speech, REAL_SPEECH_S)
     console = Console(width=140)
     scenarios = suite(args.quick)
     started = time.perf_counter()
@@ -149,7 +170,7 @@ def main() -> None:
     settings = tuple(args.settings)
     with ProcessPoolExecutor(WORKERS) as pool:
         draws = [
-            (path, args.out / f"scenarios{_suffix(offset, rate)}", offset, rate)
+            (path, args.out / f"scenarios{_suffix(offset, rate, speech)}", offset, rate, speech)
             for offset in offsets
             for path in scenarios
         ]
@@ -158,13 +179,16 @@ def main() -> None:
             f"{len(draws)} scenario draws simulated (or cached) and scored in "
             f"{time.perf_counter() - started:.0f} s"
         )
-        rooms_dir = args.out / ("random-rooms-lying" if args.lying_victims else "random-rooms")
+        rooms_dir = args.out / (
+            ("random-rooms-lying" if args.lying_victims else "random-rooms")
+            + ("-speech" if speech else "")
+        )
         rooms = []
         if args.random_rooms:
             rooms = write_random_rooms(
                 args.rooms_seed, args.random_rooms, rooms_dir / "scenarios", args.lying_victims
             )
-        room_jobs = [(path, rooms_dir / "bundles", 0, None) for path in rooms]
+        room_jobs = [(path, rooms_dir / "bundles", 0, None, speech) for path in rooms]
         room_scores = simulated_and_scored(pool, room_jobs, models, settings)
     own = [entry for entry in scores if entry.seed_offset == args.seed_offset]
     held_out = [entry for entry in scores if entry.seed_offset != args.seed_offset]
@@ -178,6 +202,7 @@ def main() -> None:
         "quick": args.quick,
         "seed_offset": args.seed_offset,
         "sample_rate_hz": rate,
+        "real_speech": speech is not None,
         "settings": args.settings,
         "table": table,
         "by_kind": kinds,
@@ -202,26 +227,26 @@ def main() -> None:
             **pooled_section(console, room_scores, models, title),
         }
     args.out.mkdir(parents=True, exist_ok=True)
-    written = args.out / f"accuracy{_suffix(args.seed_offset, rate)}.json"
+    written = args.out / f"accuracy{_suffix(args.seed_offset, rate, speech)}.json"
     written.write_text(json.dumps(document, indent=2) + "\n")
     console.print(f"wrote {written} ({time.perf_counter() - started:.0f} s)")
 
 
 def simulated_and_scored(
     pool: ProcessPoolExecutor,
-    draws: Sequence[tuple[Path, Path, int, int | None]],
+    draws: Sequence[tuple[Path, Path, int, int | None, Path | None]],
     models: list[str],
     settings: tuple[str, ...],
 ) -> list[Score]:
-    """Each draw (scenario file, cache, seed offset, rate) simulated or cached, then scored
-    with every model."""
+    """Each draw (scenario file, cache, seed offset, rate, the voices' recording) simulated
+    or cached, then scored with every model."""
     if not draws:
         return []
     bundles = list(pool.map(cached_bundle, *zip(*draws, strict=True)))
     reverberant = [load_scenario(path).room.rt60_s > 0.0 for path, *_ in draws]
     jobs = [
         (bundle, model, offset, reverb, settings)
-        for bundle, reverb, (_, _, offset, _) in zip(bundles, reverberant, draws, strict=True)
+        for bundle, reverb, (_, _, offset, *_) in zip(bundles, reverberant, draws, strict=True)
         for model in models
     ]
     return list(pool.map(score, *zip(*jobs, strict=True)))
@@ -238,9 +263,10 @@ def pooled_section(
     return {"table": table, "by_kind": kinds, "scenarios": [asdict(entry) for entry in scores]}
 
 
-def _suffix(seed_offset: int, sample_rate_hz: int | None = None) -> str:
+def _suffix(seed_offset: int, sample_rate_hz: int | None = None, speech: Path | None = None) -> str:
     rate = f"-{sample_rate_hz}hz" if sample_rate_hz is not None else ""
-    return (f"-seed+{seed_offset}" if seed_offset else "") + rate
+    voices = "-speech" if speech is not None else ""
+    return (f"-seed+{seed_offset}" if seed_offset else "") + rate + voices
 
 
 def suite(quick: bool) -> list[Path]:
@@ -258,12 +284,17 @@ def suite(quick: bool) -> list[Path]:
 
 
 def cached_bundle(
-    path: Path, cache: Path, seed_offset: int = 0, sample_rate_hz: int | None = None
+    path: Path,
+    cache: Path,
+    seed_offset: int = 0,
+    sample_rate_hz: int | None = None,
+    voice_recording: Path | None = None,
 ) -> Path:
     """Simulate a scenario into cache/<name>/ unless the bundle there has the same key.
 
     With a `seed_offset`, the scenario is simulated with its seed plus the offset; with
-    a `sample_rate_hz`, recorded at that rate.
+    a `sample_rate_hz`, recorded at that rate; with a `voice_recording`, its voices
+    play that sound file.
     """
     scenario = load_scenario(path)
     if seed_offset:
@@ -273,6 +304,11 @@ def cached_bundle(
     key = f"{scenario_key(path)}+{seed_offset}" if seed_offset else scenario_key(path)
     if sample_rate_hz is not None:
         key += f"@{sample_rate_hz}"
+    if voice_recording is not None:
+        scenario = scenario.model_copy(
+            update={"sources": [_voiced(source, voice_recording) for source in scenario.sources]}
+        )
+        key += f"~{hashlib.sha256(voice_recording.read_bytes()).hexdigest()}"
     directory = cache / scenario.name
     key_file = directory / KEY_FILE
     if key_file.is_file() and key_file.read_text().strip() == key:
@@ -281,6 +317,13 @@ def cached_bundle(
     simulate_to_bundle(scenario, directory)
     key_file.write_text(key + "\n")
     return directory
+
+
+def _voiced(source: Source, recording: Path) -> Source:
+    """A voice that plays `recording`; any other source as it is."""
+    if source.kind != "voice":
+        return source
+    return source.model_copy(update={"recording": str(recording)})
 
 
 def scenario_key(path: Path) -> str:

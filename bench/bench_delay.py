@@ -17,8 +17,6 @@ import functools  # noqa: E402
 import json  # noqa: E402
 import math  # noqa: E402
 import shutil  # noqa: E402
-import subprocess  # noqa: E402
-import tempfile  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
 from fractions import Fraction  # noqa: E402
@@ -32,7 +30,6 @@ import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
 import scipy.fft  # noqa: E402
 import scipy.signal  # noqa: E402
-import soundfile  # noqa: E402
 from rich.console import Console  # noqa: E402
 from rich.table import Table  # noqa: E402
 
@@ -50,6 +47,7 @@ from earshot.sim.signals import (  # noqa: E402
     knocking,
     voice,
 )
+from speech import espeak_takes  # noqa: E402
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -68,13 +66,6 @@ over from one window to the next, and the curves feed one estimator windows of o
 directions and SNRs in turn, which no stream of a robot's would hear."""
 TIMED_WEIGHTINGS: tuple[WeightingName, ...] = ("phat-snr", *WEIGHTINGS)
 """The weightings timed: every one, the default (phat-snr, with its noise floor) first."""
-SPEECH_LINES = (
-    "Help! Is anybody there? I am trapped under the concrete and I cannot move my legs.",
-    "Can you hear me? Over here, behind the wall, please hurry, the water is rising.",
-    "My name is Anna, there are two of us down here, my friend is not answering anymore.",
-    "I can hear your machine. Keep coming this way. I am knocking on the pipe, listen.",
-)
-ESPEAK_VOICES = ("en", "en+f3", "en-us+m3", "en+f5")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -106,24 +97,13 @@ def espeak_speech(duration_s: float) -> FloatArray:
     """Real synthesised speech from espeak-ng, at 48 kHz, until `duration_s` is filled."""
     pieces: list[FloatArray] = []
     total_s = 0.0
-    with tempfile.TemporaryDirectory() as folder:
-        wav = Path(folder) / "speech.wav"
-        take = 0
-        while total_s < duration_s:
-            voice_name = ESPEAK_VOICES[take % len(ESPEAK_VOICES)]
-            line = SPEECH_LINES[take % len(SPEECH_LINES)]
-            speed = str(150 + 15 * (take % 4))
-            subprocess.run(
-                ["espeak-ng", "-v", voice_name, "-s", speed, "-w", str(wav), line],
-                check=True,
-                capture_output=True,
-            )
-            samples, rate_hz = soundfile.read(wav, dtype="float64")
-            ratio = Fraction(int(RATE_HZ), int(rate_hz))
-            resampled = scipy.signal.resample_poly(samples, ratio.numerator, ratio.denominator)
-            pieces.append(drop_pauses(resampled))
-            total_s += pieces[-1].size / RATE_HZ
-            take += 1
+    for samples, rate_hz in espeak_takes():
+        ratio = Fraction(int(RATE_HZ), int(rate_hz))
+        resampled = scipy.signal.resample_poly(samples, ratio.numerator, ratio.denominator)
+        pieces.append(drop_pauses(resampled))
+        total_s += pieces[-1].size / RATE_HZ
+        if total_s >= duration_s:
+            break
     return np.concatenate(pieces)
 
 
