@@ -1,5 +1,6 @@
 """`earshot simulate`: a scenario whose source plays a recording, and bad recordings."""
 
+import json
 import subprocess
 from collections.abc import Callable
 from pathlib import Path
@@ -11,18 +12,20 @@ from earshot.sim.truth import TRUTH_FILE, read_truth
 
 RunEarshot = Callable[..., subprocess.CompletedProcess[str]]
 
-SCENARIO = """\
-name: recorded-knock
-room: {{size_m: [6.0, 5.0], rt60_s: 0.3}}
-noise: {{floor_dbfs: -80}}
-sources:
-  - {{id: k1, kind: knocking, x_m: 4.0, y_m: 3.0, level_dbfs: -30, recording: {recording}}}
-robots:
-  - id: r1
-    mic_spacing_m: 0.2
-    route:
-      - stop: {{x_m: 1.0, y_m: 1.0, yaw_rad: 0.3, listen_s: 1.0}}
-"""
+
+def scenario_json(recording: str) -> str:
+    """A room with one knocking source playing `recording` and one robot's stop, as JSON."""
+    source = {"id": "k1", "kind": "knocking", "x_m": 4.0, "y_m": 3.0, "level_dbfs": -30}
+    stop = {"x_m": 1.0, "y_m": 1.0, "yaw_rad": 0.3, "listen_s": 1.0}
+    return json.dumps(
+        {
+            "name": "recorded-knock",
+            "room": {"size_m": [6.0, 5.0], "rt60_s": 0.3},
+            "noise": {"floor_dbfs": -80},
+            "sources": [{**source, "recording": recording}],
+            "robots": [{"id": "r1", "mic_spacing_m": 0.2, "route": [{"stop": stop}]}],
+        }
+    )
 
 
 def test_a_source_plays_its_recording_into_the_bundle(
@@ -31,8 +34,8 @@ def test_a_source_plays_its_recording_into_the_bundle(
     knocks = np.zeros(44100)
     knocks[::11025] = 0.8  # four clicks a second
     soundfile.write(tmp_path / "knocks.wav", knocks, 44100, subtype="PCM_16")
-    scenario = tmp_path / "scenario.yaml"
-    scenario.write_text(SCENARIO.format(recording="knocks.wav"))
+    scenario = tmp_path / "scenario.json"
+    scenario.write_text(scenario_json("knocks.wav"))
     result = run_earshot("simulate", scenario, "--out", tmp_path / "bundle")
     assert result.returncode == 0, result.stderr
     assert "1 source(s), 1 robot(s), 6 x 5 m room, RT60 0.3 s" in result.stdout
@@ -55,8 +58,8 @@ def test_a_bad_recording_exits_2_naming_the_source_and_writes_nothing(
         ("missing.wav", "cannot be read as a sound file"),
         ("notes.txt", "cannot be read as a sound file"),
     ]:
-        scenario = tmp_path / "scenario.yaml"
-        scenario.write_text(SCENARIO.format(recording=recording))
+        scenario = tmp_path / "scenario.json"
+        scenario.write_text(scenario_json(recording))
         result = run_earshot("simulate", scenario, "--out", tmp_path / "bundle")
         assert result.returncode == 2
         assert result.stderr.startswith(f"earshot: {scenario}: sources[0].recording: {problem}")
