@@ -124,6 +124,7 @@ def test_a_scenario_source_plays_its_recording_and_is_found(tmp_path: Path) -> N
         ("missing.wav", "cannot be read as a sound file"),
         ("notes.txt", "cannot be read as a sound file"),
         ("empty.wav", "holds no samples"),
+        ("silent.wav", "holds only silence"),
         ("''", "String should have at least 1 character"),
     ],
 )
@@ -132,6 +133,7 @@ def test_a_bad_recording_is_a_scenario_error_at_its_source(
 ) -> None:
     (tmp_path / "notes.txt").write_text("not a sound\n")
     soundfile.write(tmp_path / "empty.wav", np.zeros(0), 48000)
+    soundfile.write(tmp_path / "silent.wav", np.zeros(4800), 48000)
     path = tmp_path / "recorded.yaml"
     path.write_text(SCENARIO.format(recording=recording))
     with pytest.raises(ScenarioError) as raised:

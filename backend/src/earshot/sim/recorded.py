@@ -40,7 +40,7 @@ RESAMPLING_DENOMINATOR_MAX = 1000
 
 
 class RecordingError(ValueError):
-    """A sound file that cannot be a source's signal: the file, and what is wrong with it."""
+    """A sound file that cannot be a source's signal; the message names the file and why."""
 
 
 def recording_frames(path: Path, sample_rate_hz: float) -> FloatArray:
@@ -71,20 +71,22 @@ def recorded_signal(
 
 
 def check_recording(path: Path) -> None:
-    """Raise `RecordingError` if the file cannot be read as a sound, or holds none."""
-    if _frame_count(path) == 0:
+    """Raise `RecordingError` if the file cannot be read as a sound, or holds none.
+
+    Reads the whole file: a recording that holds only zeros is refused here, where the
+    scenario names it, rather than when a mission is rendered.
+    """
+    first_channel = _first_channel(path)[0]
+    if first_channel.size == 0:
         raise RecordingError(f"{path}: holds no samples")
+    if not first_channel.any():
+        raise RecordingError(f"{path}: holds only silence")
 
 
 @functools.lru_cache(maxsize=16)
 def _recording_frames(path: Path, sample_rate_hz: float) -> FloatArray:
     """Read, take the first channel, resample and scale; kept for the mission's legs."""
-    _frame_count(path)
-    try:
-        samples, file_rate_hz = soundfile.read(path, dtype="float64", always_2d=True)
-    except (soundfile.LibsndfileError, RuntimeError) as error:
-        raise RecordingError(f"{path}: cannot be read as a sound file ({error})") from error
-    mono: FloatArray = samples[:, 0]
+    mono, file_rate_hz = _first_channel(path)
     if mono.size == 0:
         raise RecordingError(f"{path}: holds no samples")
     if file_rate_hz != sample_rate_hz:
@@ -114,9 +116,11 @@ def _sounding_rms(samples: FloatArray, sample_rate_hz: float) -> float:
     return math.sqrt(float(mean_squares[sounding].mean()))
 
 
-def _frame_count(path: Path) -> int:
-    """The file's length in frames, as libsndfile reads its header."""
+def _first_channel(path: Path) -> tuple[FloatArray, float]:
+    """The file's first channel as float64, and its rate in Hz."""
     try:
-        return int(soundfile.info(str(path)).frames)
+        samples, rate_hz = soundfile.read(str(path), dtype="float64", always_2d=True)
     except (soundfile.LibsndfileError, RuntimeError, OSError) as error:
         raise RecordingError(f"{path}: cannot be read as a sound file ({error})") from error
+    first: FloatArray = samples[:, 0]
+    return first, float(rate_hz)

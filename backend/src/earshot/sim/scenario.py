@@ -127,7 +127,7 @@ class Source(BaseModel):
         None,
         min_length=1,
         description=(
-            "A sound file (WAV, FLAC, ...; its path relative to the scenario file) the source"
+            "A sound file (WAV, FLAC, ...; a path relative to the scenario file's) the source"
             " plays in a loop instead of the synthetic signal of its kind; the kind still"
             " says what it is (sim.recorded)."
         ),
