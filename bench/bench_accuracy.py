@@ -62,7 +62,7 @@ from earshot.params import Parameters, SensorModelName, with_overrides
 from earshot.replay import replay_bundle
 from earshot.scoring import MATCH_RADIUS_M, score_export
 from earshot.sim.mission import simulate_to_bundle
-from earshot.sim.scenario import Source, load_scenario
+from earshot.sim.scenario import Scenario, Source, load_scenario
 from earshot.sim.truth import TRUTH_FILE, read_truth
 from parameter_settings import add_settings_option, checked_settings
 from random_rooms import write_random_rooms
@@ -301,7 +301,9 @@ def cached_bundle(
         scenario = scenario.model_copy(update={"seed": scenario.seed + seed_offset})
     if sample_rate_hz is not None:
         scenario = scenario.model_copy(update={"sample_rate_hz": sample_rate_hz})
-    key = f"{scenario_key(path)}+{seed_offset}" if seed_offset else scenario_key(path)
+    key = scenario_key(path, scenario)
+    if seed_offset:
+        key += f"+{seed_offset}"
     if sample_rate_hz is not None:
         key += f"@{sample_rate_hz}"
     if voice_recording is not None:
@@ -326,10 +328,11 @@ def _voiced(source: Source, recording: Path) -> Source:
     return source.model_copy(update={"recording": str(recording)})
 
 
-def scenario_key(path: Path) -> str:
-    """A hash of the scenario file, its sources' recordings and the code that simulates it."""
+def scenario_key(path: Path, scenario: Scenario) -> str:
+    """A hash of the scenario file, its sources' recordings (`scenario` is the file loaded)
+    and the code that simulates it."""
     digest = hashlib.sha256(path.read_bytes())
-    for source in load_scenario(path).sources:
+    for source in scenario.sources:
         if source.recording is not None:
             digest.update(Path(source.recording).read_bytes())
     package = Path(earshot.__file__).parent

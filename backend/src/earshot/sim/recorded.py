@@ -70,17 +70,14 @@ def recorded_signal(
     return signal
 
 
-def check_recording(path: Path) -> None:
-    """Raise `RecordingError` if the file cannot be read as a sound, or holds none.
+def check_recording(path: Path, sample_rate_hz: float) -> None:
+    """Raise `RecordingError` if the file cannot be a source's signal at `sample_rate_hz`.
 
-    Reads the whole file: a recording that holds only zeros is refused here, where the
-    scenario names it, rather than when a mission is rendered.
+    It is read, resampled and levelled here, once: a file that is no sound, or holds
+    none, is refused where the scenario names it, and the mission's legs play the copy
+    kept (`recorded_signal`).
     """
-    first_channel = _first_channel(path)[0]
-    if first_channel.size == 0:
-        raise RecordingError(f"{path}: holds no samples")
-    if not first_channel.any():
-        raise RecordingError(f"{path}: holds only silence")
+    _recording_frames(path.resolve(), float(sample_rate_hz))
 
 
 @functools.lru_cache(maxsize=16)

@@ -327,7 +327,7 @@ def _with_recordings_found(path: Path, scenario: Scenario) -> Scenario:
         if source.recording is not None:
             recording = path.parent / source.recording
             try:
-                check_recording(recording)
+                check_recording(recording, scenario.sample_rate_hz)
             except RecordingError as error:
                 problem = str(error).removeprefix(f"{recording}: ")
                 raise ScenarioError(path, f"sources[{number}].recording", problem) from error
