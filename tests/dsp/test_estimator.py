@@ -317,3 +317,47 @@ def test_phat_snr_lets_a_knock_stand_out_of_its_reverberant_tail() -> None:
     no_tail = significance(Parameters(weighting="phat-snr", reverberation_level=0.0))
     with_tail = significance(Parameters(weighting="phat-snr"))
     assert all(t > n for t, n in zip(with_tail, no_tail, strict=True))
+
+
+SYLLABLE_HZ = 4.0
+
+
+def voice_and_knocks(knock_gain: float, echo_gain: float) -> Block:
+    """A voice at lag -6 through every window (noise, its level swinging by syllables);
+    30 ms knocks at +15 between syllables, one a window (`knock_gain` times the voice's
+    mean amplitude); and the voice's reflection, 2 ms late, arriving at lag +15
+    (`echo_gain` times it)."""
+    window = round(Parameters().window_s * RATE_HZ)
+    syllables = 1.0 + 0.8 * np.sin(
+        2 * math.pi * SYLLABLE_HZ * np.arange(round(2.0 * RATE_HZ)) / RATE_HZ
+    )
+    steady = band_noise(2.0, 60, 300.0, 4000.0) * syllables
+    knocks = np.zeros_like(steady)
+    burst = round(0.03 * RATE_HZ)
+    # 4 syllables a second, one a window: each knock sounds between two of them.
+    trough = round(0.75 / SYLLABLE_HZ * RATE_HZ) - burst // 2
+    for start in range(trough, steady.size - burst, window):
+        knocks[start : start + burst] = knock_gain * band_noise(0.03, start, 300.0, 4000.0)
+    echo = echo_gain * np.concatenate([np.zeros(96), steady[:-96]])
+    mic0 = steady + knocks + echo
+    mic1 = fractional_delay(steady, -6.0) + fractional_delay(knocks + echo, 15.0)
+    channels = np.stack([mic0, mic1]) + 1e-4 * np.random.default_rng(61).standard_normal(
+        (2, mic0.size)
+    )
+    return Block((0.05 * channels).astype(np.float32), RATE_HZ, 0.0)
+
+
+def test_a_knock_that_is_the_strongest_of_its_frames_is_a_windows_further_peak() -> None:
+    """The voice holds each window; a knock between syllables holds the two frames it
+    sounds in and is every window's second peak. The voice's echo at the knock's lag, in
+    all the voice's frames, is out-voted in each: no window holds it, while the plain
+    correlation keeps it as a second peak."""
+    knocked = DelayEstimator(PAIR, Parameters()).observe(voice_and_knocks(1.5, 0.0))[1:]
+    for observation in knocked:
+        assert [round(p.lag_samples) for p in observation.peaks] == [-6, 15]
+        assert observation.peaks[1].score / observation.noise_deviation > 4.5
+    echoed = voice_and_knocks(0.0, 0.9)
+    for observation in DelayEstimator(PAIR, Parameters()).observe(echoed)[1:]:
+        assert [round(p.lag_samples) for p in observation.peaks] == [-6]
+    for observation in DelayEstimator(PAIR, Parameters(weighting="phat")).observe(echoed)[1:]:
+        assert [round(p.lag_samples) for p in observation.peaks] == [-6, 15]

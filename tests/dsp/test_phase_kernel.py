@@ -9,8 +9,8 @@ from earshot.dsp.estimator import DelayEstimator
 from earshot.dsp.gcc import correlation, steering
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.phase_kernel import (
+    frame_votes,
     kernel_moments,
-    nonlinear_correlation,
     tone_trough_ratio,
     voting_alpha,
 )
@@ -53,9 +53,9 @@ def test_a_tones_evidence_midway_between_its_aliases_is_the_trough_ratio(alpha: 
     weight = np.zeros((1, 4, OMEGA.size), dtype=np.float32)
     weight[..., tone] = 1.0
     phases = np.exp(-1j * OMEGA * 4.0)[np.newaxis, np.newaxis, :].repeat(4, axis=1)
-    evidence = nonlinear_correlation(
-        phases.astype(np.complex128), weight, steering(OMEGA, lags), alpha, np.array([0.01])
-    )[0]
+    evidence = frame_votes(
+        phases.astype(np.complex128), weight, steering(OMEGA, lags), alpha
+    ).evidence(np.array([0.01]))[0]
     assert evidence[2] == pytest.approx(evidence[0], rel=1e-5)  # float32 evidence
     ratio = tone_trough_ratio(alpha)
     assert evidence[1] / evidence[0] == pytest.approx(ratio, rel=1e-5)
@@ -73,7 +73,7 @@ def test_the_plain_correlations_trough_is_minus_its_peak_and_phat_snr_alone_vote
 @pytest.mark.parametrize("lag", [-21.0, -6.0, 0.0, 3.0, 17.0, 27.0])
 def test_a_plane_wave_peaks_at_its_lag(lag: float) -> None:
     weight = np.ones((1, 4, OMEGA.size), dtype=np.float32)
-    evidence = nonlinear_correlation(phases_of(lag), weight, STEERING, ALPHA, np.array([0.01]))[0]
+    evidence = frame_votes(phases_of(lag), weight, STEERING, ALPHA).evidence(np.array([0.01]))[0]
     assert LAGS[np.argmax(evidence)] == lag
     # Its height, in deviations under random phases, grows as the root of the votes.
     mean, variance = kernel_moments(ALPHA)
@@ -88,16 +88,39 @@ def test_under_random_phases_the_evidence_has_the_deviation_it_is_given() -> Non
     phase = np.exp(1j * rng.uniform(-math.pi, math.pi, (windows, 4, OMEGA.size)))
     weight = rng.uniform(0.0, 1.0, (windows, 4, OMEGA.size)).astype(np.float32)
     deviation = rng.uniform(0.01, 0.05, windows)
-    evidence = nonlinear_correlation(phase.astype(np.complex64), weight, STEERING, ALPHA, deviation)
+    evidence = frame_votes(phase.astype(np.complex64), weight, STEERING, ALPHA).evidence(deviation)
     standardised = evidence / deviation[:, np.newaxis]
     assert abs(float(standardised.mean())) < 0.05
     # Bins are independent here: the Hann window's 1.5 bins of correlation are not.
     assert float(standardised.std()) == pytest.approx(1 / math.sqrt(1.5), rel=0.05)
 
 
+def test_each_frames_votes_sum_to_the_windows_evidence_and_stand_in_their_own_deviations() -> None:
+    # Frame 0 votes for lag 5 on every bin, frame 1 for -12 on half of them, frame 2 not.
+    phase = np.concatenate([phases_of(5.0, 1), phases_of(-12.0, 1), phases_of(0.0, 1)], axis=1)
+    weight = np.ones(phase.shape, dtype=np.float32)
+    weight[0, 1, ::2] = 0.0
+    weight[0, 2] = 0.0
+    votes = frame_votes(phase, weight, STEERING, ALPHA)
+    significance = votes.significance(0)
+    mean, variance = kernel_moments(ALPHA)
+    for frame, lag, bins in ((0, 5.0, OMEGA.size), (1, -12.0, OMEGA[1::2].size)):
+        assert LAGS[np.argmax(significance[frame])] == lag
+        height = (1.0 - mean) * bins / math.sqrt(1.5 * variance * bins)
+        assert significance[frame].max() == pytest.approx(height, rel=1e-3)  # complex64 phases
+    assert not significance[2].any()
+    spreads = [math.sqrt(1.5 * variance * bins) for bins in (OMEGA.size, OMEGA[1::2].size)]
+    assert votes.spread[0] == pytest.approx([*spreads, 0.0])
+    # The window's evidence: its frames' votes summed, in the deviation it is given.
+    evidence = votes.evidence(np.array([0.01]))[0]
+    summed = significance[0] * spreads[0] + significance[1] * spreads[1]
+    expected = 0.01 * summed / math.hypot(*spreads)
+    assert evidence == pytest.approx(expected, rel=1e-5, abs=1e-7)
+
+
 def test_no_weight_is_no_evidence() -> None:
     weight = np.zeros((1, 4, OMEGA.size), dtype=np.float32)
-    evidence = nonlinear_correlation(phases_of(5.0), weight, STEERING, ALPHA, np.array([0.01]))
+    evidence = frame_votes(phases_of(5.0), weight, STEERING, ALPHA).evidence(np.array([0.01]))
     assert not evidence.any()
 
 
@@ -114,7 +137,7 @@ def test_two_sources_inside_one_main_lobe_are_two_peaks() -> None:
         return [float(lag) for lag in LAGS[1:-1][inner & strong]]
 
     assert maxima(plain) == [7.0]  # the correlation's one peak lies between them
-    sharp = nonlinear_correlation(phase, weight, STEERING, ALPHA, np.array([0.01]))[0]
+    sharp = frame_votes(phase, weight, STEERING, ALPHA).evidence(np.array([0.01]))[0]
     assert maxima(sharp) == [5.0, 9.0]
 
 

@@ -9,7 +9,7 @@ from earshot.audio.bundle import open_bundle
 from earshot.dsp.gcc import steering
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import evidence_peaks
-from earshot.dsp.phase_kernel import nonlinear_correlation
+from earshot.dsp.phase_kernel import frame_votes
 from earshot.dsp.spectra import FrameLayout
 from earshot.fusion.candidates import (
     CANDIDATE_PARAMETERS,
@@ -316,7 +316,7 @@ def voted_look(bin_lags: dict[int, float], frequencies_hz: np.ndarray) -> Measur
         weight[..., band_bin] = 1.0
     lags = np.arange(-k, k + 1).astype(np.float64)
     alpha = Parameters().phase_kernel_alpha
-    evidence = nonlinear_correlation(phases, weight, steering(omega, lags), alpha, np.ones(1))[0]
+    evidence = frame_votes(phases, weight, steering(omega, lags), alpha).evidence(np.ones(1))[0]
     lags_and_scores = evidence_peaks(evidence, 1.0, pair.max_lag_samples, 4.0, 4, 0.5)
     peak_lags, peak_scores = zip(*lags_and_scores, strict=True)
     return Measurement("r1", 0.0, pair, -20.0, evidence, 1.0, peak_lags, peak_scores)

@@ -195,9 +195,10 @@ def _reference_pose_reading(
         if len(loud) > 1:
             bar = float(scipy.stats.norm.isf(scipy.stats.norm.sf(bar) / len(loud)))
         detections = [
-            (m.peak_lags_samples[0], m.peak_scores[0] / max(m.noise_deviation, 1e-12))
+            (lag, score / max(m.noise_deviation, 1e-12))
             for m in loud
-            if m.peak_lags_samples and not barred[index(m.peak_lags_samples[0])]
+            for lag, score in zip(m.peak_lags_samples, m.peak_scores, strict=True)
+            if not barred[index(lag)]
         ]
         detections = [
             (lag, significance) for lag, significance in detections if significance >= bar

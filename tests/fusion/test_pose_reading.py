@@ -6,8 +6,8 @@ import pytest
 import scipy.stats
 
 from earshot.dsp.geometry import PairGeometry
-from earshot.dsp.peaks import evidence_peaks
-from earshot.fusion.measurement import Measurement, pose_reading, window_significance_min
+from earshot.dsp.peaks import evidence_peaks, raised_significance_min
+from earshot.fusion.measurement import Measurement, pose_reading
 from earshot.fusion.sensor_models import silent as silent_reading
 from earshot.params import Parameters
 
@@ -116,6 +116,28 @@ def test_a_source_that_holds_a_few_windows_only_is_a_peak_of_the_pose() -> None:
     assert reading.peak_scores[1] / reading.noise_deviation == pytest.approx(8.0)
 
 
+def test_a_windows_further_peak_is_a_detection_of_the_pose_too() -> None:
+    # A voice holds every window; knocks are the strongest of a few frames of two windows
+    # (their further peak, see dsp.frame_dominance), lost in the windows' evidence.
+    params = Parameters()
+    rng = np.random.default_rng(9)
+    voice = [
+        detecting(bump(-10.0, 0.9) + rng.normal(0, 0.06, LAGS.size), -10.0, 0.25 * i)
+        for i in range(8)
+    ]
+    assert pose_reading(voice, params).peak_lags_samples == pytest.approx((-10.0,), abs=0.3)
+    knocked = [
+        replace(w, peak_lags_samples=(-10.0, 14.0), peak_scores=(0.48, 0.36)) if i in (2, 5) else w
+        for i, w in enumerate(voice)
+    ]
+    reading = pose_reading(knocked, params)
+    assert reading.peak_lags_samples == pytest.approx((-10.0, 14.0), abs=0.3)
+    assert reading.peak_scores[1] / reading.noise_deviation == pytest.approx(6.0)
+    # Below the bar raised for the pose's eight windows (4.47 deviations) it is not.
+    weak = [replace(w, peak_scores=(0.48, 0.25)) if len(w.peak_scores) == 2 else w for w in knocked]
+    assert pose_reading(weak, params).peak_lags_samples == pytest.approx((-10.0,), abs=0.3)
+
+
 def test_a_window_detection_inside_the_main_lobe_of_a_pose_peak_adds_nothing() -> None:
     params = Parameters()
     rng = np.random.default_rng(8)
@@ -132,21 +154,21 @@ def test_set_aside_lags_are_neither_mean_peaks_nor_window_detections() -> None:
 
 @pytest.mark.parametrize("windows", [2, 3, 8, 16, 40])
 def test_the_window_bar_lets_noise_pass_in_any_window_as_rarely_as_in_one(windows: int) -> None:
-    bar = window_significance_min(4.0, windows)
+    bar = raised_significance_min(4.0, windows)
     assert scipy.stats.norm.sf(bar) * windows == pytest.approx(scipy.stats.norm.sf(4.0), rel=1e-9)
-    assert bar > window_significance_min(4.0, windows - 1)
-    assert window_significance_min(4.0, 1) == 4.0
+    assert bar > raised_significance_min(4.0, windows - 1)
+    assert raised_significance_min(4.0, 1) == 4.0
 
 
 def test_a_window_detection_of_one_window_in_eight_must_clear_the_raised_bar() -> None:
     params = Parameters()
-    bar = window_significance_min(params.peak_significance_min, 8)  # 4.47 noise deviations
+    bar = raised_significance_min(params.peak_significance_min, 8)  # 4.47 noise deviations
     windows = taking_turns(np.random.default_rng(7))  # eight loud windows
     deviation = windows[-1].noise_deviation
 
     def with_voice_at(significance: float) -> list[Measurement]:
         voice = replace(windows[-1], peak_scores=(significance * deviation,))
-        return [*windows[:6], replace(windows[6], peak_lags_samples=()), voice]
+        return [*windows[:6], replace(windows[6], peak_lags_samples=(), peak_scores=()), voice]
 
     passing = pose_reading(with_voice_at(bar + 0.05), params)
     assert passing.peak_lags_samples == pytest.approx((-10.0, 12.0), abs=0.3)

@@ -12,10 +12,11 @@ import numpy.typing as npt
 from earshot.audio.block import Block
 from earshot.dsp.diffuse_field import diffuse_field_coherence
 from earshot.dsp.direct_sound import NOISE_FLOOR_LOOKAHEAD_WINDOWS, DirectSound
+from earshot.dsp.frame_dominance import frame_dominant_peaks
 from earshot.dsp.gcc import diffuse_field_weights, direct_sound_heard, weighted_spectrum
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import Peak, PeakFinder, noise_deviation
-from earshot.dsp.phase_kernel import nonlinear_correlation, voting_alpha
+from earshot.dsp.phase_kernel import FrameVotes, frame_votes, voting_alpha
 from earshot.dsp.spectra import (
     ComplexArray,
     FrameLayout,
@@ -37,7 +38,10 @@ class Observation:
     `evidence` the normalised correlation at every integer lag -K … K (the compact
     record the map can be recomputed from) and `noise_deviation` its standard deviation
     were there only uncorrelated noise; `peaks` the detected sources, strongest first,
-    empty when nothing passed the energy threshold and the significance threshold.
+    empty when nothing passed the energy threshold and the significance threshold. With
+    the phase kernel (`phat-snr`), the peaks after the strongest are the sources that
+    are the strongest of frames of their own (`dsp.frame_dominance`), scored by their
+    significance in those frames; otherwise the correlation's further peaks.
     """
 
     t_s: float
@@ -46,6 +50,14 @@ class Observation:
     evidence: RealArray
     noise_deviation: float
     peaks: tuple[Peak, ...]
+
+
+@dataclass(frozen=True)
+class _HeardFrames:
+    """The windows (indices, ascending) whose direct sound was heard, and their frames' votes."""
+
+    windows: npt.NDArray[np.intp]
+    votes: FrameVotes | None
 
 
 @dataclass(frozen=True)
@@ -259,7 +271,7 @@ class DelayEstimator:
         weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
         deviations = np.array([noise_deviation(np.abs(row)) for row in weighted])
         correlation = self.peak_finder.evidence(weighted)
-        evidence = self._evidence(spectra, correlation, deviations)
+        evidence, frames = self._evidence(spectra, correlation, deviations)
         window_s = self.layout.window_frames / self.audio_rate_hz
         observations = []
         for w, energy_dbfs in enumerate(spectra.energy_dbfs):
@@ -267,6 +279,8 @@ class DelayEstimator:
             peaks: tuple[Peak, ...] = ()
             if energy_dbfs >= self.params.energy_threshold_dbfs:
                 peaks = self.peak_finder.find(weighted[w], correlation[w], deviation)
+                if peaks and frames is not None:
+                    peaks = (peaks[0], *self._frame_dominant(frames, w, peaks[0], deviation))
             observations.append(
                 Observation(
                     t_s=float(middles_s[w]),
@@ -284,36 +298,60 @@ class DelayEstimator:
         spectra: WindowSpectra,
         correlation: RealArray,
         deviations: npt.NDArray[np.float64],
-    ) -> RealArray:
-        """Each window's evidence at the integer lags: its `correlation`, or the nonlinear one.
+    ) -> tuple[RealArray, _HeardFrames | None]:
+        """Each window's evidence at the integer lags, and its frames' votes (with a kernel).
 
         With a phase kernel, the windows that phat-snr weighs by their direct sound get
-        the nonlinear GCC of their frames (`phase_kernel.nonlinear_correlation`, at the
+        the nonlinear GCC of their frames (`phase_kernel.FrameVotes.evidence`, at the
         correlation's own deviation); the others, weighed as PHAT weighs them, keep the
         plain correlation. A window's own peaks are the correlation's either way, refined
-        on its spectrum: the evidence is what poses average and corroborate with.
+        on its spectrum: the evidence is what poses average and corroborate with. The
+        frames' votes, kept, seek the window's further sources (see `_frame_dominant`);
+        without a kernel there are none, and a window's further peaks stay the
+        correlation's.
         """
         direct = spectra.direct
         if self.kernel_alpha <= 0.0 or direct is None:
-            return correlation
+            return correlation, None
         # The direct sound keeps its frames whenever the kernel is on (see __init__).
         assert direct.frame_share is not None
         assert direct.frame_phase is not None
         heard = np.flatnonzero(direct_sound_heard(direct.share))
         if heard.size == 0:
-            return correlation
+            return correlation, _HeardFrames(heard, None)
         evidence = correlation.copy()
         weight = direct.frame_share[heard]
         if self.bin_weights is not None:
             weight = weight * self.bin_weights
-        evidence[heard] = nonlinear_correlation(
+        votes = frame_votes(
             direct.frame_phase[heard],
             weight.astype(np.float32),
             self.peak_finder.integer_steering,
             self.kernel_alpha,
-            deviations[heard],
         )
-        return evidence
+        evidence[heard] = votes.evidence(deviations[heard])
+        return evidence, _HeardFrames(heard, votes)
+
+    def _frame_dominant(
+        self, frames: _HeardFrames, window: int, strongest: Peak, deviation: float
+    ) -> tuple[Peak, ...]:
+        """The window's further sources, those strongest in frames of their own.
+
+        See `dsp.frame_dominance`; a window whose direct sound was not heard has none.
+        """
+        row = int(np.searchsorted(frames.windows, window))
+        if frames.votes is None or row >= frames.windows.size or frames.windows[row] != window:
+            return ()
+        return frame_dominant_peaks(
+            frames.votes.significance(row),
+            strongest.lag_samples,
+            self.peak_finder.main_lobe_half_width,
+            self.geometry.max_lag_samples,
+            self.params.peak_significance_min,
+            self.params.max_sources - 1,
+            deviation,
+            self.geometry.sample_rate_hz,
+        )
 
     def _check(self, block: Block) -> None:
         if block.channels != 2:

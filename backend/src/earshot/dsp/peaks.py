@@ -20,6 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 import numpy.typing as npt
+import scipy.special
 
 from earshot.compiled import compiled
 from earshot.dsp.gcc import correlation, steering
@@ -32,6 +33,23 @@ JOINT_REFINEMENT_PASSES = 3
 
 HANN_NOISE_BANDWIDTH_BINS = 1.5
 """Equivalent noise bandwidth of the Hann window, in bins."""
+
+
+@lru_cache(maxsize=64)
+def raised_significance_min(significance_min: float, tries: int) -> float:
+    """The significance the best of `tries` detections needs, for noise to pass as rarely.
+
+    A pose offers each loud window's detections as peaks of its own, and a window its
+    frames' (see `dsp.frame_dominance`): the more tries, the likelier noise passes
+    `significance_min` in one of them (the look-elsewhere effect). The bar is raised so
+    that noise passes it in any of them as rarely as in one at `significance_min`
+    (Bonferroni's correction of the one-sided Gaussian tail Q: Q(z) = Q(significance_min)
+    / tries); 4 noise deviations become 4.3 for 4 tries, 4.5 for 8 or 11 and 4.6 for 16.
+    """
+    if tries <= 1:
+        return significance_min
+    tail = scipy.special.ndtr(-significance_min) / tries
+    return float(-scipy.special.ndtri(tail))
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -67,30 +68,60 @@ def tone_trough_ratio(alpha: float) -> float:
     return (1.0 - math.tanh(2.0 * alpha) - mean) / (1.0 - mean)
 
 
-def nonlinear_correlation(
+@dataclass(frozen=True)
+class FrameVotes:
+    """Each frame's nonlinear vote at every lag, less its mean under random phases.
+
+    `centred` is (windows, frames, lags) and `spread` (windows, frames) its deviation
+    under random phases; a frame of no weight (no direct sound) has 0 for both.
+    """
+
+    centred: npt.NDArray[np.float64]
+    spread: npt.NDArray[np.float64]
+
+    def evidence(self, deviation: npt.NDArray[np.float64]) -> RealArray:
+        """Each window's evidence (its frames' votes summed) at the given deviations.
+
+        Scaled so that its deviation under random phases is `deviation` (windows,); a
+        window whose weights are all zero gets zeros.
+        """
+        spread = np.sqrt(np.sum(self.spread**2, axis=1))
+        scale = np.divide(deviation, spread, out=np.zeros_like(spread), where=spread > 0.0)
+        evidence: RealArray = (self.centred.sum(axis=1) * scale[:, np.newaxis]).astype(np.float32)
+        return evidence
+
+    def significance(self, window: int) -> npt.NDArray[np.float64]:
+        """One window's frames' votes in their own noise deviations (frames, lags); 0 unweighed."""
+        spread = self.spread[window][:, np.newaxis]
+        centred = self.centred[window]
+        significance: npt.NDArray[np.float64] = np.divide(
+            centred, spread, out=np.zeros_like(centred), where=spread > 0.0
+        )
+        return significance
+
+
+def frame_votes(
     frame_phase: ComplexArray,
     frame_weight: RealArray,
     steering_matrix: ComplexArray,
     alpha: float,
-    deviation: npt.NDArray[np.float64],
-) -> RealArray:
-    """Each window's nonlinear GCC at the steering matrix's lags, at the given deviations.
+) -> FrameVotes:
+    """Each frame's nonlinear vote at the steering matrix's lags.
 
     `frame_phase` (windows, frames, bins) holds each frame's bin phase e^{jφ} (unit
     magnitude, the cross spectrum's: φ = −ω·lag for a source at `lag`), `frame_weight`
-    its vote's weight, `steering_matrix` e^{jωτ} per bin (rows) and lag (columns), and
-    `deviation` (windows,) the deviation each window's evidence is to have under random
-    phases. A window whose weights are all zero gets zeros.
+    its vote's weight and `steering_matrix` e^{jωτ} per bin (rows) and lag (columns).
     """
     mean, variance = kernel_moments(alpha)
     steering_re = np.ascontiguousarray(steering_matrix.real, dtype=np.float64)
     steering_im = np.ascontiguousarray(steering_matrix.imag, dtype=np.float64)
-    evidence = np.zeros((frame_phase.shape[0], steering_matrix.shape[1]), dtype=np.float32)
-    for window in range(frame_phase.shape[0]):
+    windows, frames = frame_phase.shape[:2]
+    centred = np.zeros((windows, frames, steering_matrix.shape[1]))
+    spread = np.zeros((windows, frames))
+    for window in range(windows):
         weight = frame_weight[window].astype(np.float64)
-        spread = math.sqrt(HANN_NOISE_BANDWIDTH_BINS * variance * float(np.sum(weight**2)))
-        if spread > 0.0:
-            votes = _votes(
+        centred[window] = (
+            _votes(
                 np.ascontiguousarray(frame_phase[window].real, dtype=np.float64),
                 np.ascontiguousarray(frame_phase[window].imag, dtype=np.float64),
                 weight,
@@ -98,9 +129,10 @@ def nonlinear_correlation(
                 steering_im,
                 alpha,
             )
-            centred = votes - mean * float(np.sum(weight))
-            evidence[window] = centred * (deviation[window] / spread)
-    return evidence
+            - mean * np.sum(weight, axis=1)[:, np.newaxis]
+        )
+        spread[window] = np.sqrt(HANN_NOISE_BANDWIDTH_BINS * variance * np.sum(weight**2, axis=1))
+    return FrameVotes(centred, spread)
 
 
 @compiled
@@ -112,14 +144,14 @@ def _votes(
     steering_im: npt.NDArray[np.float64],
     alpha: float,
 ) -> npt.NDArray[np.float64]:
-    """Σ over frames and bins of weight · (1 − tanh(α·|e^{jφ}·e^{jωτ} − 1|)), per lag.
+    """Per frame, Σ over bins of weight · (1 − tanh(α·|e^{jφ}·e^{jωτ} − 1|)), per lag.
 
     |e^{jφ}·e^{jωτ} − 1| = √(2 − 2·cos(φ + ωτ)) for unit phasors; bins of no weight
     (no direct sound in that frame) are skipped.
     """
     frames, bins = weight.shape
     lags = steering_re.shape[1]
-    votes = np.zeros(lags)
+    votes = np.zeros((frames, lags))
     for frame in range(frames):
         for band_bin in range(bins):
             w = weight[frame, band_bin]
@@ -129,5 +161,5 @@ def _votes(
             for lag in range(lags):
                 cosine = re * steering_re[band_bin, lag] - im * steering_im[band_bin, lag]
                 distance = math.sqrt(max(2.0 - 2.0 * cosine, 0.0))
-                votes[lag] += w * (1.0 - math.tanh(alpha * distance))
+                votes[frame, lag] += w * (1.0 - math.tanh(alpha * distance))
     return votes

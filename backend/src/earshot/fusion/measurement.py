@@ -8,14 +8,12 @@ measurements and the parameters.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
-import scipy.special
 
 from earshot.compiled import compiled
 from earshot.dsp.estimator import Observation
@@ -27,6 +25,7 @@ from earshot.dsp.peaks import (
     open_evidence_peaks,
     parabolic_lag,
     positive_lobe_span,
+    raised_significance_min,
 )
 from earshot.dsp.spectra import RealArray
 from earshot.params import Parameters
@@ -125,10 +124,13 @@ def pose_reading(
 
     Sources take turns (a voice between knocks, a beep between words): one that holds
     a few windows only is lost in the mean beside a louder one that holds the others.
-    So, when the mean holds a source, each loud window's own strongest detection where
-    the pose's peaks leave room is a peak of the pose too (see `pose_peaks`), up to
-    `max_sources`, if it is significant among the pose's loud windows (see
-    `window_significance_min`).
+    So, when the mean holds a source, each loud window's own detections where the
+    pose's peaks leave room are peaks of the pose too (see `pose_peaks`), up to
+    `max_sources`, if significant among the pose's loud windows (see
+    `peaks.raised_significance_min`). A window's detections are its strongest peak
+    and, voted with the phase kernel, the sources that are the strongest of frames of
+    their own (a knock beside speech, see `dsp.frame_dominance`; a window's other peaks
+    are then mostly its source's echoes, which never are).
 
     The lobes at `set_aside_lags` (known to hold no source: the robot's own noise, see
     `fusion.egonoise`) are barred, so what the pose holds besides them is judged
@@ -142,14 +144,14 @@ def pose_reading(
     middle = readings[len(readings) // 2]
     deviation = math.sqrt(sum([m.noise_deviation**2 for m in averaged])) / len(averaged)
     mean_power = sum([10.0 ** (m.energy_dbfs / 10.0) for m in averaged]) / len(averaged)
-    # Each loud window's strongest detection, and its significance in its window.
+    # Each loud window's detections, and their significance in their window.
     detections: list[float] = []
-    significance_min = window_significance_min(params.peak_significance_min, len(loud))
+    significance_min = raised_significance_min(params.peak_significance_min, len(loud))
     for m in loud:
-        if m.peak_lags_samples:
-            significance = m.peak_scores[0] / max(m.noise_deviation, 1e-12)
+        for lag, score in zip(m.peak_lags_samples, m.peak_scores, strict=True):
+            significance = score / max(m.noise_deviation, 1e-12)
             if significance >= significance_min:
-                detections += m.peak_lags_samples[0], significance
+                detections += lag, significance
     pair = middle.pair
     evidence, lags, scores = pose_peaks(
         np.asarray([m.evidence for m in averaged]),
@@ -173,23 +175,6 @@ def pose_reading(
         peak_lags_samples=tuple(lags.tolist()),
         peak_scores=tuple(scores.tolist()),
     )
-
-
-@functools.lru_cache(maxsize=64)
-def window_significance_min(significance_min: float, windows: int) -> float:
-    """The significance one of `windows` windows' detections needs to be a pose's peak.
-
-    A pose offers each loud window's strongest detection as a peak of its own: the more
-    windows, the likelier noise passes `significance_min` in one of them (the
-    look-elsewhere effect). The bar is raised so that noise passes it in any of the
-    windows as rarely as in one window at `significance_min` (Bonferroni's correction
-    of the one-sided Gaussian tail Q: Q(z) = Q(significance_min) / windows); 4 noise
-    deviations become 4.3 for 4 windows, 4.5 for 8 and 4.6 for 16.
-    """
-    if windows <= 1:
-        return significance_min
-    tail = scipy.special.ndtr(-significance_min) / windows
-    return float(-scipy.special.ndtri(tail))
 
 
 _BAND_LOBES: dict[tuple[int, float], tuple[Parameters, float]] = {}
