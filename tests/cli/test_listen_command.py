@@ -345,8 +345,8 @@ def test_a_station_that_does_not_answer_is_said_so(run: Run) -> None:
 
 
 def test_ctrl_c_while_waiting_for_the_station_exits_130(home: Path, tmp_path: Path) -> None:
-    # A station that takes the connection and never answers: once it is taken, the
-    # robot is waiting for the station, however long its start took on a busy machine.
+    # The robot is trying the station once its first connection arrives, however long
+    # its start took on a busy machine; the station then goes, and every try is refused.
     with socket.create_server(("127.0.0.1", 0)) as station:
         station.settimeout(60.0)
         url = f"http://127.0.0.1:{station.getsockname()[1]}"
@@ -363,10 +363,11 @@ def test_ctrl_c_while_waiting_for_the_station_exits_130(home: Path, tmp_path: Pa
             text=True,
         )  # fmt: skip
         connection, _ = station.accept()
-        with connection:
-            assert listening.poll() is None
-            listening.send_signal(signal.SIGINT)
-            _, stderr = listening.communicate(timeout=30)
+        connection.close()
+    time.sleep(1.0)  # refused, and waiting to try again
+    assert listening.poll() is None
+    listening.send_signal(signal.SIGINT)
+    _, stderr = listening.communicate(timeout=30)
     assert listening.returncode == 130
     assert "interrupted before the station took everything" in stderr
     assert "Traceback" not in stderr
