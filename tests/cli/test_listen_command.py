@@ -15,7 +15,6 @@ import math
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -345,26 +344,20 @@ def test_a_station_that_does_not_answer_is_said_so(run: Run) -> None:
 
 
 def test_ctrl_c_while_waiting_for_the_station_exits_130(home: Path, tmp_path: Path) -> None:
-    # The robot is trying the station once its first connection arrives, however long
-    # its start took on a busy machine; the station then goes, and every try is refused.
-    with socket.create_server(("127.0.0.1", 0)) as station:
-        station.settimeout(60.0)
-        url = f"http://127.0.0.1:{station.getsockname()[1]}"
-        listening = subprocess.Popen(
-            [
-                str(Path(sys.executable).with_name("earshot")),
-                *LISTEN, "--seconds", "1", "--pose", "1,2,0.5", "--quiet",
-                "--station", url, "--session", "1", "--station-wait-s", "60",
-            ],
-            cwd=tmp_path,
-            env={**os.environ, "HOME": str(home)},
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )  # fmt: skip
-        connection, _ = station.accept()
-        connection.close()
-    time.sleep(1.0)  # refused, and waiting to try again
+    url = f"http://127.0.0.1:{free_port()}"
+    listening = subprocess.Popen(
+        [
+            str(Path(sys.executable).with_name("earshot")),
+            *LISTEN, "--seconds", "1", "--pose", "1,2,0.5", "--quiet",
+            "--station", url, "--session", "1", "--station-wait-s", "60",
+        ],
+        cwd=tmp_path,
+        env={**os.environ, "HOME": str(home)},
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )  # fmt: skip
+    time.sleep(3.0)  # started, and trying the station
     assert listening.poll() is None
     listening.send_signal(signal.SIGINT)
     _, stderr = listening.communicate(timeout=30)
