@@ -15,6 +15,7 @@ import math
 import os
 import shutil
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -344,23 +345,33 @@ def test_a_station_that_does_not_answer_is_said_so(run: Run) -> None:
 
 
 def test_ctrl_c_while_waiting_for_the_station_exits_130(home: Path, tmp_path: Path) -> None:
-    url = f"http://127.0.0.1:{free_port()}"
-    listening = subprocess.Popen(
-        [
-            str(Path(sys.executable).with_name("earshot")),
-            *LISTEN, "--seconds", "1", "--pose", "1,2,0.5", "--quiet",
-            "--station", url, "--session", "1", "--station-wait-s", "60",
-        ],
-        cwd=tmp_path,
-        env={**os.environ, "HOME": str(home)},
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )  # fmt: skip
-    time.sleep(3.0)  # started, and trying the station
+    # The robot is trying the station once its first connection arrives, however long its
+    # start took (on a busy machine, past any fixed wait: an interrupt in the middle of
+    # the imports kills Python outright); the station then goes, and every later try is
+    # refused. Its stderr goes to a file, and the robot itself is waited for, not the end
+    # of its pipes, which a process it started could hold open.
+    stderr_path = tmp_path / "stderr.txt"
+    with socket.create_server(("127.0.0.1", 0)) as station, stderr_path.open("w") as stderr:
+        station.settimeout(120.0)
+        url = f"http://127.0.0.1:{station.getsockname()[1]}"
+        listening = subprocess.Popen(
+            [
+                str(Path(sys.executable).with_name("earshot")),
+                *LISTEN, "--seconds", "1", "--pose", "1,2,0.5", "--quiet",
+                "--station", url, "--session", "1", "--station-wait-s", "60",
+            ],
+            cwd=tmp_path,
+            env={**os.environ, "HOME": str(home)},
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+        )  # fmt: skip
+        connection, _ = station.accept()
+        connection.close()
+    time.sleep(1.0)  # refused, and waiting to try again
     assert listening.poll() is None
     listening.send_signal(signal.SIGINT)
-    _, stderr = listening.communicate(timeout=30)
-    assert listening.returncode == 130
-    assert "interrupted before the station took everything" in stderr
-    assert "Traceback" not in stderr
+    assert listening.wait(timeout=30) == 130
+    message = stderr_path.read_text()
+    assert "interrupted before the station took everything" in message
+    assert "Traceback" not in message
