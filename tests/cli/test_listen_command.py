@@ -344,6 +344,15 @@ def test_a_station_that_does_not_answer_is_said_so(run: Run) -> None:
     assert f"the station at {url} did not answer in 1 s" in result.stderr
 
 
+def interruptible() -> None:
+    """In the robot's process before it starts: Ctrl-C back to its default.
+
+    A shell without job control starts a background command with SIGINT ignored, and
+    the command's children inherit that (Python then installs no handler of its own):
+    run so, the robot would never hear the test's Ctrl-C."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_while_waiting_for_the_station_exits_130(home: Path, tmp_path: Path) -> None:
     # The robot is trying the station once its first connection arrives, however long its
     # start took (on a busy machine, past any fixed wait: an interrupt in the middle of
@@ -365,6 +374,7 @@ def test_ctrl_c_while_waiting_for_the_station_exits_130(home: Path, tmp_path: Pa
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=stderr,
+            preexec_fn=interruptible,
         )  # fmt: skip
         connection, _ = station.accept()
         connection.close()
