@@ -57,7 +57,7 @@ class _HeardFrames:
     """The windows (indices, ascending) whose direct sound was heard, and their frames' votes."""
 
     windows: npt.NDArray[np.intp]
-    votes: FrameVotes | None
+    votes: FrameVotes
 
 
 @dataclass(frozen=True)
@@ -317,8 +317,6 @@ class DelayEstimator:
         assert direct.frame_share is not None
         assert direct.frame_phase is not None
         heard = np.flatnonzero(direct_sound_heard(direct.share))
-        if heard.size == 0:
-            return correlation, _HeardFrames(heard, None)
         evidence = correlation.copy()
         weight = direct.frame_share[heard]
         if self.bin_weights is not None:
@@ -340,7 +338,7 @@ class DelayEstimator:
         See `dsp.frame_dominance`; a window whose direct sound was not heard has none.
         """
         row = int(np.searchsorted(frames.windows, window))
-        if frames.votes is None or row >= frames.windows.size or frames.windows[row] != window:
+        if row >= frames.windows.size or frames.windows[row] != window:
             return ()
         return frame_dominant_peaks(
             frames.votes.significance(row),

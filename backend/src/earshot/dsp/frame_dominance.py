@@ -12,7 +12,7 @@ a frame is 40 ms), so the frames it is heard in are its source's, and its source
 out-votes it in each.
 
 So a window's further peaks are the lags that are the strongest vote of at least
-`FRAMES_AGREEING_MIN` of its frames (within `FRAME_AGREEMENT_SAMPLES` of each other),
+`FRAMES_AGREEING_MIN` of its frames (within `peaks.AGREEMENT_SAMPLES` of each other),
 each frame's vote standing high in its own noise deviations (the window's bar raised for
 its frames, see `peaks.raised_significance_min`), outside the main lobe of the window's
 strongest peak and of each other, and out-voting the window's strongest lag in those
@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from earshot.dsp.peaks import (
+    AGREEMENT_SAMPLES,
     Peak,
     first_argmax,
     lags_within,
@@ -42,10 +43,6 @@ FRAMES_AGREEING_MIN = 2
 
 Frames overlap by half: any sound as long as a hop (20 ms) is heard in two, while one
 frame's strongest vote elsewhere may be that frame's noise or a click."""
-
-FRAME_AGREEMENT_SAMPLES = 1.5
-"""Frames whose strongest lags lie this close agree on one source (as windows do, see
-`measurement.WINDOW_AGREEMENT_SAMPLES`)."""
 
 
 def frame_dominant_peaks(
@@ -93,7 +90,7 @@ def frame_dominant_peaks(
             frame: [
                 other
                 for other in open_frames
-                if abs(frame_lags[other] - frame_lags[frame]) <= FRAME_AGREEMENT_SAMPLES
+                if abs(frame_lags[other] - frame_lags[frame]) <= AGREEMENT_SAMPLES
             ]
             for frame in open_frames
         }
@@ -106,7 +103,7 @@ def frame_dominant_peaks(
             break
         members = agreeing[best]
         summed = frame_significance[members].sum(axis=0)
-        low, high = lags_within(float(frame_lags[best]), FRAME_AGREEMENT_SAMPLES, max_integer_lag)
+        low, high = lags_within(float(frame_lags[best]), AGREEMENT_SAMPLES, max_integer_lag)
         peak_index = low + first_argmax(summed[low:high])
         # By how much it out-votes the window's strongest lag in those frames, in noise
         # deviations of the difference of two sums of votes: a tone's alias does not.

@@ -35,6 +35,11 @@ HANN_NOISE_BANDWIDTH_BINS = 1.5
 """Equivalent noise bandwidth of the Hann window, in bins."""
 
 
+AGREEMENT_SAMPLES = 1.5
+"""Detections whose lags lie this close agree on one source: a pose's windows' (see
+`measurement.pose_peaks`), a window's frames' (see `dsp.frame_dominance`)."""
+
+
 @lru_cache(maxsize=64)
 def raised_significance_min(significance_min: float, tries: int) -> float:
     """The significance the best of `tries` detections needs, for noise to pass as rarely.

@@ -19,6 +19,7 @@ from earshot.compiled import compiled
 from earshot.dsp.estimator import Observation
 from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.peaks import (
+    AGREEMENT_SAMPLES,
     band_main_lobe_half_width,
     first_argmax,
     lags_within,
@@ -193,10 +194,6 @@ def _band_lobe_half_width(sample_rate_hz: float, params: Parameters) -> float:
     return half_width
 
 
-WINDOW_AGREEMENT_SAMPLES = 1.5
-"""Windows whose detections lie this close agree on one source."""
-
-
 @compiled
 def pose_peaks(
     evidence_rows: npt.NDArray[np.floating],
@@ -223,7 +220,7 @@ def pose_peaks(
     A detection is another source when it lies outside the lobes of the set-aside lags
     and farther from every peak of the pose than `resolution_samples`, the band's main
     lobe (what the delay estimator itself cannot resolve is one source). Those more
-    windows agree on (within `WINDOW_AGREEMENT_SAMPLES`) come first, then the more
+    windows agree on (within `peaks.AGREEMENT_SAMPLES`) come first, then the more
     significant; each one taken is a peak whose main lobe the next must clear, scored
     its significance times `noise_deviation`, up to `max_sources` peaks in all. Only a
     pose whose mean holds a source gains peaks so: what this looks for is a source
@@ -268,7 +265,7 @@ def pose_peaks(
     agreeing = np.zeros(detected, dtype=np.intp)
     for one in range(detected):
         for other in range(detected):
-            if abs(detected_lags[other] - detected_lags[one]) <= WINDOW_AGREEMENT_SAMPLES:
+            if abs(detected_lags[other] - detected_lags[one]) <= AGREEMENT_SAMPLES:
                 agreeing[one] += 1
     # Most agreeing first, then most significant; a stable insertion sort keeps ties in
     # window order.
