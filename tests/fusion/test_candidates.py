@@ -380,6 +380,22 @@ def test_a_tones_aliases_explain_no_ghost_once_its_place_is_kept() -> None:
     assert len(explain_away(regions, apart, params)) == 2
 
 
+def test_a_tone_heard_from_two_poses_is_no_candidate_and_from_three_it_is() -> None:
+    # Two poses' fans of a beeper's aliases cross at the beeper and at ghosts alike: a
+    # region of aliases needs a third pose. Two plain bearings still make a source.
+    params = Parameters()
+    source = (3.0, 3.0)
+    poses = [(3.0, 0.0), (0.0, 3.0), (6.0, 0.5)]
+    looks = [tone_look(xy, source, float(i)) for i, xy in enumerate(poses)]
+    assert all(alias_groups(look, params) for look in looks)
+    spread = ((0.01, 0.0), (0.0, 0.01))
+    at_source = [Region(*source, spread, 0.1, 0.9, 40)]
+    assert explain_away(at_source, looks[:2], params) == []
+    assert [(r.x_m, r.y_m) for r in explain_away(at_source, looks, params)] == [source]
+    plain = [reading((*xy, facing(xy, source)), [source], float(i)) for i, xy in enumerate(poses)]
+    assert [(r.x_m, r.y_m) for r in explain_away(at_source, plain[:2], params)] == [source]
+
+
 def _alias_crossing(a: Measurement, b: Measurement) -> tuple[float, float] | None:
     """A point 1–5 m from both looks where an alias (not the true lag) of each passes."""
     for x in np.arange(0.5, 6.0, 0.05):
