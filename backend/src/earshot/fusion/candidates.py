@@ -256,10 +256,10 @@ ALIAS_EXTRA_POSES = 1
 """Poses beyond `hits_min` a region needs when most of its bearings are a tone's aliases.
 
 A pair hears a tone at every lag a period apart (3–4 lags of a 20 cm pair for a
-3.2 kHz beeper): two poses' fans of aliases cross at up to a dozen places, of which one
+3.2 kHz beeper): two poses' fans of aliases cross at as many as 16 places, of which one
 is the tone's, where two plain bearings cross at one. A third pose's fan passes through
 the tone's place and through few of the others. Held out, 2 of 24 false candidates
-fewer and no source lost; in 100 rooms drawn at random 4 of 40 fewer and one of 86
+fewer and no source lost; in 100 rooms drawn at random 3 of 40 fewer and one of 86
 sources lost (a beeper heard from two stops only); two poses more dropped no other
 false candidate held out."""
 
