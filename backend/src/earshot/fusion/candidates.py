@@ -214,14 +214,8 @@ def explain_away(
         heard = poses(claimed)
         if len(heard) < params.hits_min:
             break
-        if len(heard) < params.hits_min + SECONDARY_EXTRA_POSES and not any(
-            _is_strongest(looks[look], peak) for look, peak in claimed
-        ):
-            # Only lesser bearings hold it: one pose more, or it is an echoes' crossing.
-            remaining.remove(best)
-            continue
-        if len(heard) < params.hits_min + ALIAS_EXTRA_POSES and _mostly_aliases(claimed, one_sound):
-            remaining.remove(best)  # two poses' alias fans: one pose more, or a chance crossing
+        if len(heard) < params.hits_min + _extra_poses(claimed, looks, one_sound):
+            remaining.remove(best)  # an echoes' or a tone's aliases' chance crossing
             continue
         if corroboration is not None and not corroborated(
             corroboration(regions[best].x_m, regions[best].y_m), params
@@ -264,10 +258,21 @@ sources lost (a beeper heard from two stops only); two poses more dropped no oth
 false candidate held out."""
 
 
-def _mostly_aliases(bearings: set[Bearing], one_sound: dict[Bearing, set[Bearing]]) -> bool:
-    """Whether half the bearings or more are aliases of a tone (of a group of several)."""
+def _extra_poses(
+    bearings: set[Bearing], looks: list[Measurement], one_sound: dict[Bearing, set[Bearing]]
+) -> int:
+    """The poses beyond `hits_min` a region these bearings hold needs.
+
+    `SECONDARY_EXTRA_POSES` when none is its look's strongest peak (only lesser peaks:
+    echoes cross so), `ALIAS_EXTRA_POSES` when half or more are a tone's aliases (of a
+    group of several in `one_sound`), the more of the two when both hold, else none.
+    """
+    lesser_only = not any(_is_strongest(looks[look], peak) for look, peak in bearings)
     aliases = sum(len(one_sound.get(bearing, {bearing})) > 1 for bearing in bearings)
-    return 2 * aliases >= len(bearings)
+    return max(
+        SECONDARY_EXTRA_POSES if lesser_only else 0,
+        ALIAS_EXTRA_POSES if 2 * aliases >= len(bearings) else 0,
+    )
 
 
 ALIAS_DIP = 0.9
