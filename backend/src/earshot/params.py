@@ -68,6 +68,16 @@ class Parameters(BaseModel):
         ),
         json_schema_extra=_unit(""),
     )
+    tone_onsets: bool = Field(
+        True,
+        title="Tones placed by their onsets",
+        description=(
+            "Place a tone by its onset: where a tone begins (4 ms frames whose bins' power"
+            " rose 6 dB within 20 ms, the direct sound before the room's echoes), its bins"
+            " take the onset's delay while it lasts, not the phase the echoes turn."
+        ),
+        json_schema_extra=_unit(""),
+    )
     phase_kernel_alpha: float = Field(
         0.7,
         title="Phase kernel α",

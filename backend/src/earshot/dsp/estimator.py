@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -15,6 +15,14 @@ from earshot.dsp.direct_sound import NOISE_FLOOR_LOOKAHEAD_WINDOWS, DirectSound
 from earshot.dsp.frame_dominance import frame_dominant_peaks
 from earshot.dsp.gcc import diffuse_field_weights, direct_sound_heard, weighted_spectrum
 from earshot.dsp.geometry import PairGeometry
+from earshot.dsp.onsets import (
+    TONE_HELD_SHARE,
+    OnsetLayout,
+    ToneOnset,
+    onset_cross,
+    onset_phased,
+    tone_onset,
+)
 from earshot.dsp.peaks import Peak, PeakFinder, noise_deviation
 from earshot.dsp.phase_kernel import FrameVotes, frame_votes, voting_alpha
 from earshot.dsp.spectra import (
@@ -134,6 +142,22 @@ class DelayEstimator:
         self.bin_weights = (
             diffuse_field_weights(coherence) if params.diffuse_field_weighting else None
         )
+        self.onset_layout = OnsetLayout(self.layout, params) if params.tone_onsets else None
+        """How windows are cut into onset frames (see `dsp.onsets`); None: no onset votes."""
+        self.onset_finder = (
+            None
+            if self.onset_layout is None
+            else PeakFinder(
+                2.0 * math.pi * self.onset_layout.band_frequencies_hz / geometry.sample_rate_hz,
+                geometry.sample_rate_hz,
+                geometry.max_lag_samples,
+                params.upsampling,
+                1,
+                params.peak_significance_min,
+            )
+        )
+        self._tone_onset: ToneOnset | None = None
+        """The onset of the tone heard now (see `_held_tone_onsets`)."""
         self.lookahead_windows = 0 if self.direct_sound is None else NOISE_FLOOR_LOOKAHEAD_WINDOWS
         """Windows `hear` holds each window back for: those its floor looks ahead to."""
         self._waiting: _Waiting | None = None
@@ -222,6 +246,8 @@ class DelayEstimator:
         """Take a block; the spectra (with their direct sound) and middles of those judged."""
         self._check(block)
         window, frame_cross = window_and_frame_spectra(block.samples, self.layout)
+        if self.onset_layout is not None:
+            window = replace(window, onset=onset_cross(block.samples, self.onset_layout))
         window_s = self.layout.window_frames / block.sample_rate_hz
         middles_s: npt.NDArray[np.float64] = block.start_s + window_s * (
             np.arange(window.energy_dbfs.size, dtype=np.float64) + 0.5
@@ -268,6 +294,12 @@ class DelayEstimator:
         """The observations of judged windows: evidence, deviation, peaks of the loud ones."""
         if middles_s.size == 0:
             return []
+        spectra = onset_phased(
+            spectra,
+            self._held_tone_onsets(spectra),
+            self.layout.band_frequencies_hz,
+            self.peak_finder.omega_rad,
+        )
         weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
         deviations = np.array([noise_deviation(np.abs(row)) for row in weighted])
         correlation = self.peak_finder.evidence(weighted)
@@ -350,6 +382,34 @@ class DelayEstimator:
             deviation,
             self.geometry.sample_rate_hz,
         )
+
+    def _held_tone_onsets(self, spectra: WindowSpectra) -> list[ToneOnset | None]:
+        """Each window's tone onset held: its own, or the one its sound began with.
+
+        A window whose onset votes hold a tone's (`onsets.tone_onset`) holds that one
+        from then on; a window below the energy threshold T ends the sound, and with it
+        the onset held.
+        """
+        if spectra.onset is None or self.onset_layout is None or self.onset_finder is None:
+            return [None] * spectra.energy_dbfs.size
+        held: list[ToneOnset | None] = []
+        frequencies_hz = self.layout.band_frequencies_hz
+        pair_power = spectra.pair_power
+        for window, energy_dbfs in enumerate(spectra.energy_dbfs):
+            began = tone_onset(spectra.onset[window], self.onset_layout, self.onset_finder)
+            kept = self._tone_onset
+            if began is not None:
+                power = float(pair_power[window, began.bins(frequencies_hz)].sum())
+                kept = replace(began, power=power)
+            elif kept is not None:
+                power = float(pair_power[window, kept.bins(frequencies_hz)].sum())
+                if power < TONE_HELD_SHARE * kept.power:
+                    kept = None
+            if energy_dbfs < self.params.energy_threshold_dbfs:
+                kept = None
+            self._tone_onset = kept
+            held.append(kept)
+        return held
 
     def _check(self, block: Block) -> None:
         if block.channels != 2:

@@ -73,7 +73,8 @@ class WindowSpectra:
     microphone 1 `lag` samples after microphone 0. `power0`, `power1` are the mean
     auto-spectra. `energy_dbfs` is the band's mean-square level of both channels.
     `direct`, when a weighting needs it, is the windows' cross spectra as the frames'
-    direct sound hears them (see `dsp.direct_sound`).
+    direct sound hears them (see `dsp.direct_sound`); `onset`, when asked for, their
+    onset cross spectra (see `dsp.onsets`).
     """
 
     cross: ComplexArray
@@ -81,6 +82,7 @@ class WindowSpectra:
     power1: RealArray
     energy_dbfs: npt.NDArray[np.float64]
     direct: DirectCross | None = None
+    onset: ComplexArray | None = None
 
     @property
     def pair_power(self) -> RealArray:
@@ -149,14 +151,19 @@ def with_direct_sound(
 
 
 def joined(parts: list[WindowSpectra]) -> WindowSpectra:
-    """The windows of several spectra (none with direct sound), one after the other."""
+    """The windows of several spectra (none with direct sound), one after the other.
+
+    Their onset cross spectra are joined too when every part has them.
+    """
     if len(parts) == 1:
         return parts[0]
+    onsets = [part.onset for part in parts if part.onset is not None]
     return WindowSpectra(
         np.concatenate([part.cross for part in parts]),
         np.concatenate([part.power0 for part in parts]),
         np.concatenate([part.power1 for part in parts]),
         np.concatenate([part.energy_dbfs for part in parts]),
+        onset=np.concatenate(onsets) if len(onsets) == len(parts) else None,
     )
 
 
@@ -167,4 +174,5 @@ def windows_of(spectra: WindowSpectra, windows: slice) -> WindowSpectra:
         spectra.power0[windows],
         spectra.power1[windows],
         spectra.energy_dbfs[windows],
+        onset=None if spectra.onset is None else spectra.onset[windows],
     )
