@@ -75,6 +75,16 @@ def test_a_tone_that_begins_in_a_window_is_placed_on_its_delay() -> None:
     assert found.high_hz < 5000.0
 
 
+def test_only_the_windows_judged_are_cut_into_onset_frames() -> None:
+    tone = beep(0.1, 0.25, 0.5)
+    pair = heard((tone, delayed(tone, 7)))
+    every = onset_cross(pair, ONSETS)
+    first = onset_cross(pair, ONSETS, np.array([True, False]))
+    assert np.abs(every[0]).sum() > 2.0
+    assert np.array_equal(first[0], every[0])
+    assert not first[1].any()
+
+
 def test_a_steady_tone_and_silence_hold_no_onset() -> None:
     steady = beep(-1.0, 2.0, 0.25)
     assert (

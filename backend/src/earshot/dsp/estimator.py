@@ -247,7 +247,9 @@ class DelayEstimator:
         self._check(block)
         window, frame_cross = window_and_frame_spectra(block.samples, self.layout)
         if self.onset_layout is not None:
-            window = replace(window, onset=onset_cross(block.samples, self.onset_layout))
+            # Only a window that reaches T can hold a tone (see `_held_tone_onsets`).
+            loud = window.energy_dbfs >= self.params.energy_threshold_dbfs
+            window = replace(window, onset=onset_cross(block.samples, self.onset_layout, loud))
         window_s = self.layout.window_frames / block.sample_rate_hz
         middles_s: npt.NDArray[np.float64] = block.start_s + window_s * (
             np.arange(window.energy_dbfs.size, dtype=np.float64) + 0.5

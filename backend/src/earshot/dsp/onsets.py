@@ -37,9 +37,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 import scipy.fft
-import scipy.signal
 from numpy.lib.stride_tricks import sliding_window_view
 
+from earshot.compiled import compiled
 from earshot.dsp.peaks import PeakFinder, evidence_peaks
 from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray, WindowSpectra
 from earshot.params import Parameters
@@ -81,32 +81,57 @@ class OnsetLayout:
         ).astype(np.float64)
 
 
-def onset_cross(samples: RealArray, layout: OnsetLayout) -> ComplexArray:
+def onset_cross(
+    samples: RealArray, layout: OnsetLayout, judged: npt.NDArray[np.bool_] | None = None
+) -> ComplexArray:
     """Each whole window's onset cross spectrum: its rising bins' whitened votes, summed.
 
-    `samples` are shaped (2, frames); returns (windows, band bins). Each window is
-    judged on its own samples: its first `ONSET_MEMORY_S` only serve as the memory of
-    the frames after them, so a stream is judged alike however it is cut into blocks.
+    `samples` are shaped (2, frames); returns (windows, band bins), zero for the windows
+    not `judged` (all are, by default). Each window is judged on its own samples: its
+    first `ONSET_MEMORY_S` only serve as the memory of the frames after them, so a
+    stream is judged alike however it is cut into blocks. The Hann taper is applied in
+    the frequency domain, as `spectra.band_spectra` applies it.
     """
     windows = samples.shape[1] // layout.window_frames
     bins = layout.band_bins.stop - layout.band_bins.start
-    if windows == 0 or bins == 0:
-        return np.zeros((windows, bins), dtype=np.complex64)
+    summed: ComplexArray = np.zeros((windows, bins), dtype=np.complex64)
+    chosen = np.arange(windows) if judged is None else np.flatnonzero(judged[:windows])
+    if chosen.size == 0 or bins == 0:
+        return summed
     whole = samples[:, : windows * layout.window_frames].reshape(2, windows, layout.window_frames)
-    frames = sliding_window_view(whole, layout.frame_len, axis=2)
+    frames = sliding_window_view(whole[:, chosen], layout.frame_len, axis=2)
     frames = frames[:, :, :: layout.hop][:, :, : layout.frames_per_window]
-    taper = scipy.signal.get_window("hann", layout.frame_len)
-    spectra = scipy.fft.rfft(frames * taper, axis=-1)[..., layout.band_bins]
-    cross = spectra[1] * np.conj(spectra[0])
-    power = np.abs(cross)
-    memory = layout.memory_frames
-    # The highest power of each bin over the `memory` frames before each frame.
-    before = np.full(power.shape, np.inf, dtype=power.dtype)
-    if power.shape[1] > memory:
-        before[:, memory:] = sliding_window_view(power, memory, axis=1)[:, :-1].max(axis=-1)
-    votes = np.clip(1.0 - ONSET_RISE * before / np.maximum(power, 1e-30), 0.0, 1.0)
-    whitened = cross / np.maximum(power, 1e-30)
-    summed: ComplexArray = (votes * whitened).sum(axis=1).astype(np.complex64)
+    low, high = layout.band_bins.start, layout.band_bins.stop
+    plain = scipy.fft.rfft(frames, axis=-1)[..., low - 1 : high + 1]
+    spectra = 0.5 * plain[..., 1:-1] - 0.25 * (plain[..., :-2] + plain[..., 2:])
+    cross = (spectra[1] * np.conj(spectra[0])).astype(np.complex64)
+    by_bin = np.ascontiguousarray(cross.transpose(0, 2, 1))  # each bin's frames in a row
+    summed[chosen] = rising_votes(by_bin, layout.memory_frames, ONSET_RISE)
+    return summed
+
+
+@compiled
+def rising_votes(cross: ComplexArray, memory_frames: int, rise: float) -> ComplexArray:
+    """Per window and bin, the frames' whitened cross (windows, bins, frames) summed by vote.
+
+    A frame's bin votes with 1 − `rise` × the most power its bin held over the
+    `memory_frames` frames before / its power, where that is positive; the first
+    `memory_frames` frames of a window have no memory and do not vote.
+    """
+    windows, bins, frames = cross.shape
+    summed = np.zeros((windows, bins), dtype=np.complex64)
+    for window in range(windows):
+        for k in range(bins):
+            power = np.abs(cross[window, k])
+            total = 0j
+            for frame in range(memory_frames, frames):
+                here = power[frame]
+                if here <= 0.0:
+                    continue
+                vote = 1.0 - rise * power[frame - memory_frames : frame].max() / here
+                if vote > 0.0:
+                    total += vote / here * cross[window, k, frame]
+            summed[window, k] = total
     return summed
 
 
