@@ -143,6 +143,18 @@ def test_a_tone_in_an_echoing_room_is_placed_where_it_began(direct_lag: int) -> 
     assert all(alias_offset(lag, direct_lag) < 1.0 for lag in onset_peaks)
 
 
+def test_a_recording_heard_as_one_observation_places_a_tone_where_it_began() -> None:
+    samples = echoed(7, -18, 3.0, 0.008)
+    blocks = [Block(samples, RATE_HZ, 0.0)]
+    by_steady = DelayEstimator(GEOMETRY, PARAMS.model_copy(update={"tone_onsets": False}))
+    steady = by_steady.observe_recording(blocks)
+    placed = DelayEstimator(GEOMETRY, PARAMS).observe_recording(blocks)
+    assert steady is not None
+    assert placed is not None
+    assert alias_offset(steady.peaks[0].lag_samples, 7.0) > 2.0
+    assert alias_offset(placed.peaks[0].lag_samples, 7.0) < 1.0
+
+
 def test_a_tone_is_placed_alike_however_its_stream_is_cut() -> None:
     # The onset held passes from block to block: the beep's later windows, heard a
     # window at a time, are phased by the onset heard in an earlier block.

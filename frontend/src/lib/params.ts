@@ -105,6 +105,7 @@ export const GROUPS: { title: string; live: boolean; names: string[] }[] = [
       'weighting',
       'diffuse_field_weighting',
       'diffuse_field_subtraction',
+      'tone_onsets',
       'phase_kernel_alpha',
       'phat_beta',
       'reverberation_time_s',

@@ -196,8 +196,9 @@ class DelayEstimator:
     def observe_recording(self, blocks: Iterable[Block]) -> Observation | None:
         """One observation for a whole recording: what a robot that stops and listens says.
 
-        The weighted spectra of the windows whose energy passes the threshold are
-        averaged, and the peaks are sought in that average; `t_s` is the middle of the
+        The weighted spectra of the windows whose energy passes the threshold (a tone's
+        bins phased by its onset, as in a stream: see `_onset_placed`) are averaged, and
+        the peaks are sought in that average; `t_s` is the middle of the
         audio, `energy_dbfs` the mean level of all its windows. None for no whole window.
         """
         bins = self.layout.band_bins.stop - self.layout.band_bins.start
@@ -206,7 +207,7 @@ class DelayEstimator:
         loud, windows, mean_square_sum = 0, 0, 0.0
         middles_s: list[float] = []
         for spectra, middles in self._recording_spectra(blocks):
-            weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
+            weighted = weighted_spectrum(self._onset_placed(spectra), self.params, self.bin_weights)
             passing = spectra.energy_dbfs >= self.params.energy_threshold_dbfs
             weighted_sum += weighted[passing].sum(axis=0)
             magnitude_sum += np.abs(weighted[passing]).sum(axis=0)
@@ -293,15 +294,13 @@ class DelayEstimator:
     def _observations(
         self, spectra: WindowSpectra, middles_s: npt.NDArray[np.float64]
     ) -> list[Observation]:
-        """The observations of judged windows: evidence, deviation, peaks of the loud ones."""
+        """The observations of judged windows: evidence, deviation, peaks of the loud ones.
+
+        Each held tone's bins are first phased by its onset (see `_onset_placed`).
+        """
         if middles_s.size == 0:
             return []
-        spectra = onset_phased(
-            spectra,
-            self._held_tone_onsets(spectra),
-            self.layout.band_frequencies_hz,
-            self.peak_finder.omega_rad,
-        )
+        spectra = self._onset_placed(spectra)
         weighted = weighted_spectrum(spectra, self.params, self.bin_weights)
         deviations = np.array([noise_deviation(np.abs(row)) for row in weighted])
         correlation = self.peak_finder.evidence(weighted)
@@ -383,6 +382,18 @@ class DelayEstimator:
             self.params.max_sources - 1,
             deviation,
             self.geometry.sample_rate_hz,
+        )
+
+    def _onset_placed(self, spectra: WindowSpectra) -> WindowSpectra:
+        """The judged windows' spectra, each held tone's bins phased as its onset was heard.
+
+        See `onsets.onset_phased`; the windows are taken in stream order, each once.
+        """
+        return onset_phased(
+            spectra,
+            self._held_tone_onsets(spectra),
+            self.layout.band_frequencies_hz,
+            self.peak_finder.omega_rad,
         )
 
     def _held_tone_onsets(self, spectra: WindowSpectra) -> list[ToneOnset | None]:
