@@ -104,12 +104,35 @@ def test_a_broadband_onset_is_no_tones() -> None:
     assert tone_onset(onset[0], ONSETS, FINDER) is None  # but it has one delay, no aliases
 
 
-def test_an_onset_in_the_first_memory_of_a_window_is_not_judged() -> None:
-    # Each window is judged on its own samples: its first 20 ms only serve as memory.
-    tone = beep(0.005, 0.25, 0.25)
+def test_an_onset_at_a_windows_start_is_judged_by_the_end_of_the_window_before() -> None:
+    # A beep 5 ms into a window: its first frames' memory is the 20 ms before them.
     assert ONSET_MEMORY_S > 0.005
-    onset = onset_cross(heard((tone, delayed(tone, 7))), ONSETS)
-    assert tone_onset(onset[0], ONSETS, FINDER) is None
+    tone = beep(0.255, 0.5, 0.5)
+    pair = heard((tone, delayed(tone, 7)))
+    found = tone_onset(onset_cross(pair, ONSETS)[1], ONSETS, FINDER)
+    assert found is not None
+    assert alias_offset(found.lag_samples, 7.0) < 0.3
+    # The second window alone, with the samples before it or without them.
+    second = pair[:, 12000:]
+    before = pair[:, 12000 - ONSETS.memory_samples : 12000]
+    with_memory = onset_cross(second, ONSETS, before=before)[0]
+    assert np.array_equal(with_memory, onset_cross(pair, ONSETS)[1])
+    # Unknown (a stream's start, a gap): its first frames only serve as memory.
+    assert tone_onset(onset_cross(second, ONSETS)[0], ONSETS, FINDER) is None
+
+
+def test_a_block_after_a_gap_has_no_memory_of_the_one_before() -> None:
+    tone = beep(0.255, 0.5, 0.5)
+    pair = heard((tone, delayed(tone, 7)))
+    window_s = LAYOUT.window_frames / RATE_HZ
+    joined = DelayEstimator(GEOMETRY, PARAMS)
+    joined.hear(Block(pair[:, :12000].copy(), RATE_HZ, 0.0))
+    after_gap = DelayEstimator(GEOMETRY, PARAMS)
+    after_gap.hear(Block(pair[:, :12000].copy(), RATE_HZ, 0.0))
+    second = Block(pair[:, 12000:].copy(), RATE_HZ, window_s)
+    late = Block(pair[:, 12000:].copy(), RATE_HZ, window_s + 1.0)
+    assert joined._memory_before(second) is not None
+    assert after_gap._memory_before(late) is None
 
 
 def echoed(direct_lag: int, echo_lag: int, echo_gain: float, echo_delay_s: float) -> np.ndarray:

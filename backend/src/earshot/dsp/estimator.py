@@ -156,6 +156,9 @@ class DelayEstimator:
                 params.peak_significance_min,
             )
         )
+        self._onset_tail: tuple[float, RealArray] | None = None
+        """When the last block's whole windows ended, and their last samples (see
+        `_memory_before`)."""
         self._tone_onset: ToneOnset | None = None
         """The onset of the tone heard now (see `_held_tone_onsets`)."""
         self.lookahead_windows = 0 if self.direct_sound is None else NOISE_FLOOR_LOOKAHEAD_WINDOWS
@@ -250,7 +253,8 @@ class DelayEstimator:
         if self.onset_layout is not None:
             # Only a window that reaches T can hold a tone (see `_held_tone_onsets`).
             loud = window.energy_dbfs >= self.params.energy_threshold_dbfs
-            window = replace(window, onset=onset_cross(block.samples, self.onset_layout, loud))
+            onset = onset_cross(block.samples, self.onset_layout, loud, self._memory_before(block))
+            window = replace(window, onset=onset)
         window_s = self.layout.window_frames / block.sample_rate_hz
         middles_s: npt.NDArray[np.float64] = block.start_s + window_s * (
             np.arange(window.energy_dbfs.size, dtype=np.float64) + 0.5
@@ -383,6 +387,23 @@ class DelayEstimator:
             deviation,
             self.geometry.sample_rate_hz,
         )
+
+    def _memory_before(self, block: Block) -> RealArray | None:
+        """The samples heard just before the block, if it follows the last one heard.
+
+        The onset frames' memory (`OnsetLayout.memory_samples`); None for a stream's
+        first block, or one that does not start where the last one's whole windows ended.
+        """
+        assert self.onset_layout is not None
+        tail, self._onset_tail = self._onset_tail, None
+        whole = self.layout.window_count(block.frames) * self.layout.window_frames
+        memory = self.onset_layout.memory_samples
+        if whole >= memory:
+            end_s = block.start_s + whole / block.sample_rate_hz
+            self._onset_tail = (end_s, block.samples[:, whole - memory : whole].copy())
+        if tail is None or abs(tail[0] - block.start_s) > 0.5 / block.sample_rate_hz:
+            return None
+        return tail[1]
 
     def _onset_placed(self, spectra: WindowSpectra) -> WindowSpectra:
         """The judged windows' spectra, each held tone's bins phased as its onset was heard.

@@ -71,6 +71,8 @@ class OnsetLayout:
         self.hop = max(1, round(ONSET_HOP_S * rate_hz))
         self.frames_per_window = 1 + (layout.window_frames - self.frame_len) // self.hop
         self.memory_frames = max(1, round(ONSET_MEMORY_S * rate_hz / self.hop))
+        self.memory_samples = self.memory_frames * self.hop
+        """The samples before a window that its first frames' memory spans."""
         resolution_hz = rate_hz / self.frame_len
         self.resolution_hz = resolution_hz
         low = max(1, int(np.ceil(params.band_low_hz / resolution_hz)))
@@ -82,15 +84,20 @@ class OnsetLayout:
 
 
 def onset_cross(
-    samples: RealArray, layout: OnsetLayout, judged: npt.NDArray[np.bool_] | None = None
+    samples: RealArray,
+    layout: OnsetLayout,
+    judged: npt.NDArray[np.bool_] | None = None,
+    before: RealArray | None = None,
 ) -> ComplexArray:
     """Each whole window's onset cross spectrum: its rising bins' whitened votes, summed.
 
     `samples` are shaped (2, frames); returns (windows, band bins), zero for the windows
-    not `judged` (all are, by default). Each window is judged on its own samples: its
-    first `ONSET_MEMORY_S` only serve as the memory of the frames after them, so a
-    stream is judged alike however it is cut into blocks. The Hann taper is applied in
-    the frequency domain, as `spectra.band_spectra` applies it.
+    not `judged` (all are, by default). `before` holds the `layout.memory_samples` heard
+    just before `samples` (None when they are not known: a stream's start, a gap), the
+    memory of the first window's first frames; each later window's memory is the end of
+    the window before it. Where no memory is known, the frames it would serve do not
+    vote. The Hann taper is applied in the frequency domain, as `spectra.band_spectra`
+    applies it.
     """
     windows = samples.shape[1] // layout.window_frames
     bins = layout.band_bins.stop - layout.band_bins.start
@@ -98,25 +105,37 @@ def onset_cross(
     chosen = np.arange(windows) if judged is None else np.flatnonzero(judged[:windows])
     if chosen.size == 0 or bins == 0:
         return summed
-    whole = samples[:, : windows * layout.window_frames].reshape(2, windows, layout.window_frames)
-    frames = sliding_window_view(whole[:, chosen], layout.frame_len, axis=2)
-    frames = frames[:, :, :: layout.hop][:, :, : layout.frames_per_window]
+    memory = layout.memory_samples
+    known = before is not None
+    unknown = np.zeros((2, memory), dtype=samples.dtype)
+    heard = np.concatenate([before if before is not None else unknown, samples], axis=1)
+    # Each window with the memory before it: its frames from `memory` samples early.
+    starts = chosen * layout.window_frames
+    span = layout.window_frames + memory
+    segments = np.stack([heard[:, start : start + span] for start in starts], axis=1)
+    frames = sliding_window_view(segments, layout.frame_len, axis=2)
+    frames = frames[:, :, :: layout.hop][:, :, : layout.frames_per_window + layout.memory_frames]
     low, high = layout.band_bins.start, layout.band_bins.stop
     plain = scipy.fft.rfft(frames, axis=-1)[..., low - 1 : high + 1]
     spectra = 0.5 * plain[..., 1:-1] - 0.25 * (plain[..., :-2] + plain[..., 2:])
     cross = (spectra[1] * np.conj(spectra[0])).astype(np.complex64)
     by_bin = np.ascontiguousarray(cross.transpose(0, 2, 1))  # each bin's frames in a row
-    summed[chosen] = rising_votes(by_bin, layout.memory_frames, ONSET_RISE)
+    first_voting = np.full(chosen.size, layout.memory_frames, dtype=np.int64)
+    if not known and chosen[0] == 0:
+        first_voting[0] = 2 * layout.memory_frames  # its memory is its own first frames
+    summed[chosen] = rising_votes(by_bin, layout.memory_frames, ONSET_RISE, first_voting)
     return summed
 
 
 @compiled
-def rising_votes(cross: ComplexArray, memory_frames: int, rise: float) -> ComplexArray:
+def rising_votes(
+    cross: ComplexArray, memory_frames: int, rise: float, first_voting: npt.NDArray[np.int64]
+) -> ComplexArray:
     """Per window and bin, the frames' whitened cross (windows, bins, frames) summed by vote.
 
     A frame's bin votes with 1 − `rise` × the most power its bin held over the
-    `memory_frames` frames before / its power, where that is positive; the first
-    `memory_frames` frames of a window have no memory and do not vote.
+    `memory_frames` frames before / its power, where that is positive; a window's frames
+    before its `first_voting` only serve as memory.
     """
     windows, bins, frames = cross.shape
     summed = np.zeros((windows, bins), dtype=np.complex64)
@@ -124,7 +143,7 @@ def rising_votes(cross: ComplexArray, memory_frames: int, rise: float) -> Comple
         for k in range(bins):
             power = np.abs(cross[window, k])
             total = 0j
-            for frame in range(memory_frames, frames):
+            for frame in range(first_voting[window], frames):
                 here = power[frame]
                 if here <= 0.0:
                     continue
