@@ -393,6 +393,7 @@ class DelayEstimator:
 
         The onset frames' memory (`OnsetLayout.memory_samples`); None for a stream's
         first block, or one that does not start where the last one's whole windows ended.
+        Keeps this block's own last samples for the next one.
         """
         assert self.onset_layout is not None
         tail, self._onset_tail = self._onset_tail, None

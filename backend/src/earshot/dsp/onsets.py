@@ -37,11 +37,16 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 import scipy.fft
-from numpy.lib.stride_tricks import sliding_window_view
 
 from earshot.compiled import compiled
 from earshot.dsp.peaks import PeakFinder, evidence_peaks
-from earshot.dsp.spectra import ComplexArray, FrameLayout, RealArray, WindowSpectra
+from earshot.dsp.spectra import (
+    ComplexArray,
+    FrameLayout,
+    RealArray,
+    WindowSpectra,
+    hann_band_spectra,
+)
 from earshot.params import Parameters
 
 ONSET_FRAME_S = 0.004
@@ -96,8 +101,7 @@ def onset_cross(
     just before `samples` (None when they are not known: a stream's start, a gap), the
     memory of the first window's first frames; each later window's memory is the end of
     the window before it. Where no memory is known, the frames it would serve do not
-    vote. The Hann taper is applied in the frequency domain, as `spectra.band_spectra`
-    applies it.
+    vote. The frames are tapered as the estimator's are (`spectra.hann_band_spectra`).
     """
     windows = samples.shape[1] // layout.window_frames
     bins = layout.band_bins.stop - layout.band_bins.start
@@ -113,11 +117,13 @@ def onset_cross(
     starts = chosen * layout.window_frames
     span = layout.window_frames + memory
     segments = np.stack([heard[:, start : start + span] for start in starts], axis=1)
-    frames = sliding_window_view(segments, layout.frame_len, axis=2)
-    frames = frames[:, :, :: layout.hop][:, :, : layout.frames_per_window + layout.memory_frames]
-    low, high = layout.band_bins.start, layout.band_bins.stop
-    plain = scipy.fft.rfft(frames, axis=-1)[..., low - 1 : high + 1]
-    spectra = 0.5 * plain[..., 1:-1] - 0.25 * (plain[..., :-2] + plain[..., 2:])
+    spectra = hann_band_spectra(
+        segments,
+        layout.frame_len,
+        layout.hop,
+        layout.frames_per_window + layout.memory_frames,
+        layout.band_bins,
+    )
     cross = (spectra[1] * np.conj(spectra[0])).astype(np.complex64)
     by_bin = np.ascontiguousarray(cross.transpose(0, 2, 1))  # each bin's frames in a row
     first_voting = np.full(chosen.size, layout.memory_frames, dtype=np.int64)
@@ -236,9 +242,8 @@ def onset_phased(
     cross = spectra.cross.copy()
     direct = spectra.direct
     direct_cross = None if direct is None else direct.cross.copy()
-    frame_phase = None if direct is None or direct.frame_phase is None else direct.frame_phase
-    if frame_phase is not None:
-        frame_phase = frame_phase.copy()
+    kept_phase = None if direct is None else direct.frame_phase
+    frame_phase = None if kept_phase is None else kept_phase.copy()
     for window, onset in enumerate(onsets):
         if onset is None:
             continue

@@ -101,10 +101,25 @@ def band_spectra(samples: RealArray, layout: FrameLayout) -> ComplexArray:
     """
     windows = layout.window_count(samples.shape[1])
     whole = samples[:, : windows * layout.window_frames].reshape(2, windows, layout.window_frames)
-    frames = np.lib.stride_tricks.sliding_window_view(whole, layout.frame_len, axis=2)
-    frames = frames[:, :, :: layout.hop][:, :, : layout.frames_per_window]
-    low, high = layout.band_bins.start, layout.band_bins.stop
-    plain = scipy.fft.rfft(frames, axis=-1)[..., low - 1 : high + 1]
+    return hann_band_spectra(
+        whole, layout.frame_len, layout.hop, layout.frames_per_window, layout.band_bins
+    )
+
+
+def hann_band_spectra(
+    segments: RealArray, frame_len: int, hop: int, frames: int, band_bins: slice
+) -> ComplexArray:
+    """Hann-windowed spectra, over `band_bins`, of the first `frames` frames of each segment.
+
+    `segments` are shaped (..., samples); frames of `frame_len` samples start `hop`
+    apart; returns (..., frames, bins). The periodic Hann window is applied in the
+    frequency domain, as the exact three-tap kernel ½·X[k] − ¼·(X[k−1] + X[k+1]) on the
+    band's bins only.
+    """
+    framed = np.lib.stride_tricks.sliding_window_view(segments, frame_len, axis=-1)
+    framed = framed[..., ::hop, :][..., :frames, :]
+    low, high = band_bins.start, band_bins.stop
+    plain = scipy.fft.rfft(framed, axis=-1)[..., low - 1 : high + 1]
     windowed: ComplexArray = 0.5 * plain[..., 1:-1] - 0.25 * (plain[..., :-2] + plain[..., 2:])
     return windowed
 
