@@ -55,8 +55,10 @@ lint: setup
 typecheck: setup
 	cd backend && $(UV) run --frozen mypy src
 
+# The tests run side by side, one worker per core (pytest-xdist): most of their time is
+# subprocesses and servers started and waited for.
 unit: setup portaudio
-	cd backend && $(UV) run --frozen pytest -q
+	cd backend && $(UV) run --frozen pytest -q -n auto
 
 # The console: its generated types are current, ESLint, tsc (strict), Vitest.
 console-check: $(NODE_SYNCED)
