@@ -15,6 +15,7 @@ import pytest
 import soundfile
 
 from earshot.audio.bundle import open_bundle
+from earshot.export.victims import Victim
 from earshot.params import Parameters
 from earshot.replay import replay_bundle
 
@@ -50,7 +51,10 @@ def _hum_in_opposition(samples: Samples, rate: int) -> Samples:
     ids=["dc-offset", "hum", "one-microphone-6-db-down", "clipped"],
 )
 def test_what_lies_outside_the_band_does_not_move_the_victim(
-    example_bundle: Path, tmp_path: Path, spoil: Callable[[Samples, int], Samples]
+    example_bundle: Path,
+    example_victims: list[Victim],
+    tmp_path: Path,
+    spoil: Callable[[Samples, int], Samples],
 ) -> None:
     bundle = tmp_path / "b"
     shutil.copytree(example_bundle, bundle)
@@ -59,6 +63,6 @@ def test_what_lies_outside_the_band_does_not_move_the_victim(
         spoiled = spoil(samples, rate)
         assert not np.allclose(spoiled, samples)
         soundfile.write(wav, spoiled, rate, subtype="FLOAT")
-    (clean,) = replay_bundle(open_bundle(example_bundle), Parameters()).victims
+    (clean,) = example_victims
     (victim,) = replay_bundle(open_bundle(bundle), Parameters()).victims
     assert math.hypot(victim.x_m - clean.x_m, victim.y_m - clean.y_m) < 0.05

@@ -15,6 +15,7 @@ import pytest
 import soundfile
 
 from earshot.audio.bundle import open_bundle
+from earshot.export.victims import Victim
 from earshot.params import Parameters
 from earshot.replay import replay_bundle
 
@@ -68,6 +69,7 @@ def _redrawn(
 )
 def test_the_same_microphones_in_another_robot_frame_find_the_same_victims(
     example_bundle: Path,
+    example_victims: list[Victim],
     tmp_path: Path,
     turn_rad: float,
     origin_m: tuple[float, float],
@@ -77,11 +79,9 @@ def test_the_same_microphones_in_another_robot_frame_find_the_same_victims(
     assert json.loads((redrawn / "session.json").read_text()) != json.loads(
         (example_bundle / "session.json").read_text()
     )
-    params = Parameters()
-    original = replay_bundle(open_bundle(example_bundle), params).victims
-    victims = replay_bundle(open_bundle(redrawn), params).victims
-    assert len(original) == len(victims) == 1
-    for before, after in zip(original, victims, strict=True):
+    victims = replay_bundle(open_bundle(redrawn), Parameters()).victims
+    assert len(example_victims) == len(victims) == 1
+    for before, after in zip(example_victims, victims, strict=True):
         assert math.hypot(after.x_m - before.x_m, after.y_m - before.y_m) < 0.005
         assert after.confidence == pytest.approx(before.confidence, abs=0.01)
     assert math.hypot(victims[0].x_m - 5.2, victims[0].y_m - 3.9) < 0.3

@@ -110,12 +110,15 @@ def onset_cross(
     if chosen.size == 0 or bins == 0:
         return summed
     memory = layout.memory_samples
-    known = before is not None
-    unknown = np.zeros((2, memory), dtype=samples.dtype)
-    heard = np.concatenate([before if before is not None else unknown, samples], axis=1)
+    first_voting = np.full(chosen.size, layout.memory_frames, dtype=np.int64)
+    if before is None:  # unknown: the first window's own first frames are its memory
+        before = np.zeros((2, memory), dtype=samples.dtype)
+        if chosen[0] == 0:
+            first_voting[0] = 2 * layout.memory_frames
+    heard = np.concatenate([before, samples], axis=1)
     # Each window with the memory before it: its frames from `memory` samples early.
-    starts = chosen * layout.window_frames
     span = layout.window_frames + memory
+    starts = chosen * layout.window_frames
     segments = np.stack([heard[:, start : start + span] for start in starts], axis=1)
     spectra = hann_band_spectra(
         segments,
@@ -126,9 +129,6 @@ def onset_cross(
     )
     cross = (spectra[1] * np.conj(spectra[0])).astype(np.complex64)
     by_bin = np.ascontiguousarray(cross.transpose(0, 2, 1))  # each bin's frames in a row
-    first_voting = np.full(chosen.size, layout.memory_frames, dtype=np.int64)
-    if not known and chosen[0] == 0:
-        first_voting[0] = 2 * layout.memory_frames  # its memory is its own first frames
     summed[chosen] = rising_votes(by_bin, layout.memory_frames, ONSET_RISE, first_voting)
     return summed
 
@@ -141,21 +141,30 @@ def rising_votes(
 
     A frame's bin votes with 1 − `rise` × the most power its bin held over the
     `memory_frames` frames before / its power, where that is positive; a window's frames
-    before its `first_voting` only serve as memory.
+    before its `first_voting` only serve as memory. That most power is a running
+    maximum: a queue of the frames that may still hold it, each less than the one
+    before, so that each frame is taken in and let go once.
     """
     windows, bins, frames = cross.shape
     summed = np.zeros((windows, bins), dtype=np.complex64)
+    queue = np.empty(frames, dtype=np.int64)
     for window in range(windows):
         for k in range(bins):
             power = np.abs(cross[window, k])
             total = 0j
-            for frame in range(first_voting[window], frames):
+            head, tail = 0, 0  # the queue is queue[head:tail]
+            for frame in range(frames):
+                while head < tail and queue[head] < frame - memory_frames:
+                    head += 1
                 here = power[frame]
-                if here <= 0.0:
-                    continue
-                vote = 1.0 - rise * power[frame - memory_frames : frame].max() / here
-                if vote > 0.0:
-                    total += vote / here * cross[window, k, frame]
+                if frame >= first_voting[window] and here > 0.0:
+                    vote = 1.0 - rise * power[queue[head]] / here
+                    if vote > 0.0:
+                        total += vote / here * cross[window, k, frame]
+                while head < tail and power[queue[tail - 1]] <= here:
+                    tail -= 1
+                queue[tail] = frame
+                tail += 1
             summed[window, k] = total
     return summed
 
