@@ -14,6 +14,7 @@ from earshot.dsp.onsets import (
     ToneOnset,
     onset_cross,
     onset_phased,
+    rising_votes,
     tone_onset,
 )
 from earshot.dsp.peaks import PeakFinder
@@ -211,3 +212,28 @@ def test_onset_phasing_turns_only_the_tones_bins() -> None:
     expected = np.exp(-1j * omega[bins] * 5.0)
     assert np.allclose(phased.cross[0, bins] / np.abs(phased.cross[0, bins]), expected, atol=1e-5)
     assert onset_phased(spectra, [None, None], LAYOUT.band_frequencies_hz, omega) is spectra
+
+
+def test_each_frame_is_judged_against_the_most_its_bin_held_in_the_memory_before_it() -> None:
+    rng = np.random.default_rng(3)
+    windows, bins, frames, memory = 3, 4, 90, 20
+    cross = rng.standard_normal((windows, bins, frames)) + 1j * rng.standard_normal(
+        (windows, bins, frames)
+    )
+    cross *= np.exp(2.0 * rng.standard_normal((windows, bins, frames)))  # rises and falls
+    cross[:, :, 40:45] = 0.0  # silent frames vote for nothing
+    cross[0, 0, 60:] = cross[0, 0, 59]  # a steady bin: equal powers
+    cross = cross.astype(np.complex64)
+    first_voting = np.array([memory, 2 * memory, 35], dtype=np.int64)
+    expected = np.zeros((windows, bins), dtype=np.complex128)
+    for window in range(windows):
+        for k in range(bins):
+            power = np.abs(cross[window, k])
+            for frame in range(first_voting[window], frames):
+                if power[frame] > 0.0:
+                    vote = 1.0 - 4.0 * power[frame - memory : frame].max() / power[frame]
+                    if vote > 0.0:
+                        expected[window, k] += vote / power[frame] * cross[window, k, frame]
+    summed = rising_votes(cross, memory, 4.0, first_voting)
+    assert np.count_nonzero(expected) >= windows * bins // 2  # rises did vote
+    np.testing.assert_allclose(summed, expected, rtol=1e-5, atol=1e-6)
