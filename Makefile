@@ -14,7 +14,7 @@ CONSOLE_SOURCES := $(shell find frontend/src frontend/index.html frontend/vite.c
 	shared-schema/parameters.schema.json -type f 2>/dev/null)
 
 .PHONY: help setup demo test lint typecheck unit console-check e2e chromium portaudio espeak bench \
-	bench-accuracy bench-accuracy-speech schema console clean
+	bench-accuracy bench-accuracy-speech bench-accuracy-moving schema console clean
 
 help:
 	@echo "make demo    run the demo mission (sets itself up)"
@@ -22,6 +22,7 @@ help:
 	@echo "make bench   benchmarks: delay estimation, fusion, store, station latency, console drawing"
 	@echo "make bench-accuracy  localisation accuracy over the scenario suite, per sensor model"
 	@echo "make bench-accuracy-speech  the same with every voice saying real speech (espeak-ng)"
+	@echo "make bench-accuracy-moving  the random rooms with robots that make their own noise and listen on drives"
 	@echo "make schema  regenerate shared-schema/ from the backend's models"
 	@echo "make console build the operator console (Node.js): the station serves it at /"
 	@echo "make e2e     the console's browser tests (Chromium) against a live demo station"
@@ -102,6 +103,10 @@ bench-accuracy: setup
 bench-accuracy-speech: setup espeak
 	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py --held-out 12 --random-rooms 100 \
 		--models log-odds --real-speech
+
+bench-accuracy-moving: setup
+	cd backend && $(UV) run --frozen python ../bench/bench_accuracy.py --random-rooms 100 \
+		--models log-odds --moving-robots
 
 schema: setup
 	$(EARSHOT) schema --write

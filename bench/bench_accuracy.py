@@ -26,7 +26,9 @@ often as at 48 kHz, and what the estimator and the map count in samples must not
 depend on it. With ``--random-rooms N`` N rooms drawn at random (see `random_rooms`,
 seeds from ``--rooms-seed``) are scored too, pooled in a table of their own: geometry
 no default was chosen on; with ``--lying-victims`` their victims lie below the robots'
-pairs (cached apart, in random-rooms-lying/). With ``--real-speech`` every voice, in the
+pairs (cached apart, in random-rooms-lying/); with ``--moving-robots`` their robots
+make their own noise (a fan, motors while driving) and listen while they drive between
+near stops (cached apart, in random-rooms-moving/). With ``--real-speech`` every voice, in the
 suite and in the random rooms, says espeak-ng's speech (`speech.write_calls`, written to
 real-speech.wav under ``--out``) instead of `sim.signals.voice`, the voice the defaults
 were chosen on (cached and written apart, with -speech in the names).
@@ -132,6 +134,11 @@ def main() -> None:
         help="the random rooms' victims lie below the robots' pairs (see random_rooms.py)",
     )
     parser.add_argument(
+        "--moving-robots",
+        action="store_true",
+        help="the random rooms' robots make their own noise and listen while driving",
+    )
+    parser.add_argument(
         "--real-speech",
         action="store_true",
         help="every voice says espeak-ng's speech instead of the synthetic voice",
@@ -180,13 +187,19 @@ def main() -> None:
             f"{time.perf_counter() - started:.0f} s"
         )
         rooms_dir = args.out / (
-            ("random-rooms-lying" if args.lying_victims else "random-rooms")
+            "random-rooms"
+            + ("-lying" if args.lying_victims else "")
+            + ("-moving" if args.moving_robots else "")
             + ("-speech" if speech else "")
         )
         rooms = []
         if args.random_rooms:
             rooms = write_random_rooms(
-                args.rooms_seed, args.random_rooms, rooms_dir / "scenarios", args.lying_victims
+                args.rooms_seed,
+                args.random_rooms,
+                rooms_dir / "scenarios",
+                args.lying_victims,
+                args.moving_robots,
             )
         room_jobs = [(path, rooms_dir / "bundles", 0, None, speech) for path in rooms]
         room_scores = simulated_and_scored(pool, room_jobs, models, settings)
@@ -217,13 +230,16 @@ def main() -> None:
     if room_scores:
         last = args.rooms_seed + args.random_rooms - 1
         lying = ", victims lying below the pairs" if args.lying_victims else ""
+        moving = ", robots noisy and listening on drives" if args.moving_robots else ""
         title = (
             f"Random rooms: {args.random_rooms} rooms drawn at random (seeds"
-            f" {args.rooms_seed} … {last}{lying}), whose geometry no default was chosen on"
+            f" {args.rooms_seed} … {last}{lying}{moving}), whose geometry no default was"
+            " chosen on"
         )
         document["random_rooms"] = {
             "seeds": [args.rooms_seed, last],
             "lying_victims": args.lying_victims,
+            "moving_robots": args.moving_robots,
             **pooled_section(console, room_scores, models, title),
         }
     args.out.mkdir(parents=True, exist_ok=True)

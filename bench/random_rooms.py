@@ -21,6 +21,13 @@ With ``lying``, the same rooms' victims lie 0.05–0.3 m above the floor and the
 pairs stand 0.35–0.6 m up (a stream of draws of their own), where otherwise all sit at
 the scenario's one default height.
 
+With ``moving``, the same rooms' robots are robots as they are (a stream of draws of
+their own): each makes its own noise, from a fan 10–25 cm behind its pair (−75 … −65
+dBFS 1 m away, a blade-pass of 200–400 Hz) and from motors while it drives (−54 … −46
+dBFS), and it listens while it drives from a stop to the next one when they are
+`DRIVE_LENGTH_M` apart (at 0.2–0.4 m/s, up to `DRIVES_MAX` drives a robot); other
+stops it reaches without listening, as the standing rooms' robots reach all of theirs.
+
 The tier says what the room is like: ``random: free field`` (one source, no echoes),
 ``random: reverberant`` (one source) or ``random: several sources``.
 """
@@ -44,14 +51,20 @@ LYING_SOURCE_HEIGHTS_M = (0.05, 0.3)
 """A lying victim's mouth above the floor, metres (drawn uniformly)."""
 LYING_PAIR_HEIGHTS_M = (0.35, 0.6)
 """A rescue robot's microphone pair above the floor, metres (drawn uniformly)."""
+DRIVE_LENGTH_M = (1.0, 3.0)
+"""The shortest and longest listening drive, metres (one is rendered 10 pieces a second)."""
+DRIVES_MAX = 1
+"""The most listening drives a moving robot makes: a room's impulse responses are
+rendered once for a stop, 10 times for every second of a drive."""
 
 
-def random_scenario(seed: int, lying: bool = False) -> Scenario:
+def random_scenario(seed: int, lying: bool = False, moving: bool = False) -> Scenario:
     """The scenario of the random room `seed` (the same seed, the same room).
 
     `lying`: the same room, its victims lying (`LYING_SOURCE_HEIGHTS_M` above the
     floor) below the robots' pairs (`LYING_PAIR_HEIGHTS_M`); else all at the scenario's
-    one default height.
+    one default height. `moving`: the same room, its robots making their own noise and
+    listening on their drives between near stops (see the module's docstring).
     """
     rng = np.random.default_rng([seed, 0xEA25])
     width_m, depth_m = float(rng.uniform(6.0, 12.0)), float(rng.uniform(5.0, 10.0))
@@ -96,6 +109,10 @@ def random_scenario(seed: int, lying: bool = False) -> Scenario:
             source["height_m"] = round(float(heights.uniform(*LYING_SOURCE_HEIGHTS_M)), 2)
         for robot in robots:
             robot["mic_height_m"] = round(float(heights.uniform(*LYING_PAIR_HEIGHTS_M)), 2)
+    if moving:
+        motion = np.random.default_rng([seed, 0xD71E])  # a stream of its own: the same room
+        for robot in robots:
+            _set_moving(motion, robot, sources)
     return Scenario.model_validate(
         {
             "name": f"random-room-{seed}",
@@ -116,11 +133,12 @@ def random_scenario(seed: int, lying: bool = False) -> Scenario:
 
 
 def write_random_rooms(
-    first_seed: int, count: int, directory: Path, lying: bool = False
+    first_seed: int, count: int, directory: Path, lying: bool = False, moving: bool = False
 ) -> list[Path]:
     """Write the scenario files of rooms `first_seed` … `first_seed + count - 1`.
 
-    With `lying`, their victims lie below the robots' pairs (see `random_scenario`).
+    With `lying`, their victims lie below the robots' pairs; with `moving`, their robots
+    make their own noise and listen while driving (see `random_scenario`).
 
     Each is written as YAML, as a scenario file of the suite is, and read back through
     `load_scenario` (so it is one `earshot simulate` takes); a file that already holds
@@ -129,7 +147,7 @@ def write_random_rooms(
     directory.mkdir(parents=True, exist_ok=True)
     paths = []
     for seed in range(first_seed, first_seed + count):
-        scenario = random_scenario(seed, lying)
+        scenario = random_scenario(seed, lying, moving)
         fields = scenario.model_dump(mode="json", exclude_defaults=True)
         text = yaml.safe_dump(fields, sort_keys=False)
         path = directory / f"{scenario.name}.yaml"
@@ -139,6 +157,47 @@ def write_random_rooms(
             raise ValueError(f"{path}: the scenario does not read back as it was drawn")
         paths.append(path)
     return paths
+
+
+def _set_moving(
+    rng: np.random.Generator, robot: dict[str, Any], sources: list[dict[str, Any]]
+) -> None:
+    """Give a robot its own noise, and listening drives between its near stops.
+
+    A drive keeps `ROBOT_SOURCE_MIN_M` from every source, as the stops do.
+    """
+    robot["ego_noise"] = {
+        "x_m": round(float(-rng.uniform(0.1, 0.25)), 2),
+        "y_m": round(float(rng.uniform(-0.1, 0.1)), 2),
+        "fan_level_dbfs": round(float(rng.uniform(-75.0, -65.0)), 1),
+        "fan_blade_pass_hz": round(float(rng.uniform(200.0, 400.0))),
+        "motor_level_dbfs": round(float(rng.uniform(-54.0, -46.0)), 1),
+    }
+    route: list[dict[str, Any]] = []
+    drives = 0
+    for leg in robot["route"]:
+        stop = (leg["stop"]["x_m"], leg["stop"]["y_m"])
+        speed_m_s = round(float(rng.uniform(0.2, 0.4)), 2)
+        if route and drives < DRIVES_MAX:
+            last = (route[-1]["stop"]["x_m"], route[-1]["stop"]["y_m"])
+            near = DRIVE_LENGTH_M[0] <= math.dist(last, stop) <= DRIVE_LENGTH_M[1]
+            if near and all(
+                _segment_distance_m(last, stop, (s["x_m"], s["y_m"])) >= ROBOT_SOURCE_MIN_M
+                for s in sources
+            ):
+                route.append({"drive": {"waypoints_m": [last, stop], "speed_m_s": speed_m_s}})
+                drives += 1
+        route.append(leg)
+    robot["route"] = route
+
+
+def _segment_distance_m(
+    start: tuple[float, float], end: tuple[float, float], point: tuple[float, float]
+) -> float:
+    """The distance from `point` to the segment from `start` to `end`, metres."""
+    along = np.subtract(end, start)
+    share = float(np.clip(np.dot(np.subtract(point, start), along) / np.dot(along, along), 0, 1))
+    return math.dist(point, tuple(np.add(start, share * along)))
 
 
 def _within(point: tuple[float, float], sources: list[dict[str, Any]], distance_m: float) -> bool:

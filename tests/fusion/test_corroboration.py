@@ -96,6 +96,33 @@ def test_a_place_out_of_range_out_of_focus_or_heard_by_a_silent_pose_is_not_cove
     assert counts(index.corroboration(*SOURCE, count=len(index))) == (1, 1)
 
 
+def test_a_pose_its_robots_own_noise_deafened_covers_only_what_it_heard() -> None:
+    # Four poses round the source: two hear it; two are loud with their robot's noise
+    # (its lag known: -10), one with nothing else detected and nothing at the source's
+    # lag, one with nothing else detected but the source's lobe in its evidence.
+    poses = [(0.5, 0.5), (5.5, 0.5), (5.5, 5.5), (0.5, 5.5)]
+    axes = [math.atan2(3 - y, 3 - x) + 1.2 for x, y in poses]
+    hearing = [pose_reading(poses[i], axes[i], [SOURCE]) for i in (0, 1)]
+    masked = pose_reading(poses[2], axes[2], [], peaks=[])
+    faint = pose_reading(poses[3], axes[3], [SOURCE], peaks=[])
+    ego_peak = dataclasses.replace(masked, peak_lags_samples=(-10.0,), peak_scores=(30.0,))
+    index = index_of([*hearing, masked, faint])
+    assert counts(index.corroboration(*SOURCE, count=4)) == (3, 4)
+    assert counts(index.corroboration(*SOURCE, count=4, ego_lags={"r1": (-10.0,)})) == (3, 3)
+    # Nor does one whose only peak was its robot's noise, found after it was heard.
+    index = index_of([*hearing, ego_peak, faint])
+    assert counts(index.corroboration(*SOURCE, count=4)) == (3, 4)
+    assert counts(index.corroboration(*SOURCE, count=4, ego_lags={"r1": (-10.3,)})) == (3, 3)
+    # Another robot's noise deafens none of r1's poses; a pending pose is judged alike.
+    assert counts(index.corroboration(*SOURCE, count=4, ego_lags={"r2": (-10.0,)})) == (3, 4)
+    pending = index.corroboration(*SOURCE, count=3, pending=[faint], ego_lags={"r1": (-10.0,)})
+    assert counts(pending) == (3, 3)
+    pending = index_of(hearing).corroboration(
+        *SOURCE, count=2, pending=[masked], ego_lags={"r1": (-10.0,)}
+    )
+    assert counts(pending) == (2, 2)
+
+
 def test_a_peak_whose_zone_holds_the_place_hears_it_though_the_mean_does_not() -> None:
     # A source masked in the mean by a louder one: its evidence is low, but the pose's
     # window detections made it one of the pose's peaks.

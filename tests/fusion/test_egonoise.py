@@ -181,6 +181,22 @@ def test_explained_by_one_place_holds_for_a_world_source_only() -> None:
     assert not explained_by_one_place(world, 1.0, 1.0)
 
 
+def test_poses_in_line_with_a_place_do_not_place_it() -> None:
+    # A listening drive straight along x, the robot facing along it: its motors behind
+    # the pair, on its front-back axis, are heard at the broadside from every pose (each
+    # lag up to 0.3 samples off), as a place straight ahead on the line would be. The
+    # poses see that place from one bearing, so it explains them no better than any other
+    # along the line would: the lag is the robot's.
+    rng = np.random.default_rng(5)
+    errors = rng.uniform(-0.3, 0.3, 20)
+    drive = [pair_at(0.5 + 0.1 * i, 2.0, 0.0) for i in range(20)]
+    ahead = [(pair, lag_of(pair, (4.5, 2.0)) + e) for pair, e in zip(drive, errors, strict=True)]
+    assert not explained_by_one_place(ahead, 1.0, 5.0)
+    # A source beside the line is seen from bearings that sweep as the robot passes it.
+    beside = [(pair, lag_of(pair, (1.5, 3.5)) + e) for pair, e in zip(drive, errors, strict=True)]
+    assert explained_by_one_place(beside, 1.0, 5.0)
+
+
 def test_bearings_heard_before_the_fan_was_known_explain_nothing_once_it_is() -> None:
     params = Parameters()
     fusion = Fusion(GRID, params)

@@ -10,7 +10,12 @@ apart.
 
 A pose covers a place within the reliable range D whose direction lies in its focus
 area, unless the pose was silent (its energy below T: nothing sounded, so nothing could
-be heard from it). It heard a source there when its evidence at the place's lag stands
+be heard from it) or deafened: its robot makes its own noise (`fusion.egonoise`) and
+the pose detected nothing else, as under a robot's motors on a listening drive, so that
+it could not tell whether a source sounded there unless it heard one there anyway (in
+100 rooms drawn at random with robots noisy and listening on drives, 33 of 162 sources
+found in 82 candidates, against 18 in 56 while those poses counted). It heard a
+source there when its evidence at the place's lag stands
 `HEARD_SIGNIFICANCE` noise deviations high, or when one of its peaks' zones holds the
 place (a source masked in the mean by a louder one is still among its peaks, see
 `measurement.pose_reading`).
@@ -25,7 +30,7 @@ place is corroborated (`corroborated`) when both stand high enough.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -109,6 +114,8 @@ class PoseEvidence:
         """Per row: the evidence at lags -K … K, then zeros to the widest row's width."""
         self._peaks = np.zeros((0, 1, 2))
         """Per row and peak: its lag and its zone's half width (NaN: no peak)."""
+        self._robots: list[str] = []
+        """Per row: its robot."""
 
     def __len__(self) -> int:
         """How many readings were taken so far."""
@@ -120,15 +127,27 @@ class PoseEvidence:
             self._taken.append(reading)
 
     def corroboration(
-        self, x_m: float, y_m: float, count: int, pending: Sequence[Measurement] = ()
+        self,
+        x_m: float,
+        y_m: float,
+        count: int,
+        pending: Sequence[Measurement] = (),
+        ego_lags: Mapping[str, tuple[float, ...]] | None = None,
     ) -> Corroboration:
-        """Who of the first `count` readings taken, and of `pending`, heard the place."""
+        """Who of the first `count` readings taken, and of `pending`, heard the place.
+
+        A reading's peaks within `ego_lag_tolerance_samples` of its robot's `ego_lags`
+        (the robot's own noise, found by then) are no detection of its.
+        """
         self._grow(count)
         place, evidence, peaks = self._place[:count], self._evidence[:count], self._peaks[:count]
-        found = _heard(place, evidence, peaks, x_m, y_m, self.params)
+        lags = ego_lags or {}
+        ego = self._ego_rows(self._robots[:count], lags)
+        found = _heard(place, evidence, peaks, ego, x_m, y_m, self.params)
         extra = [r for r in pending if not silent(r, self.params)]
         if extra:
-            more = _heard(*_rows(extra, self.params), x_m, y_m, self.params)
+            ego = self._ego_rows([r.robot for r in extra], lags)
+            more = _heard(*_rows(extra, self.params), ego, x_m, y_m, self.params)
             found = Corroboration(
                 found.heard + more.heard,
                 found.covering + more.covering,
@@ -144,7 +163,18 @@ class PoseEvidence:
         self._place = np.concatenate([self._place, place])
         self._evidence = _stack_padded([self._evidence, evidence], fill=0.0)
         self._peaks = _stack_padded([self._peaks, peaks], fill=np.nan)
+        self._robots += [reading.robot for reading in self._taken[self._rows : count]]
         self._rows = count
+
+    @staticmethod
+    def _ego_rows(robots: Sequence[str], ego_lags: Mapping[str, tuple[float, ...]]) -> FloatArray:
+        """Per row, its robot's ego lags (NaN past them)."""
+        width = max((len(ego_lags.get(robot, ())) for robot in robots), default=0)
+        rows = np.full((len(robots), max(width, 1)), np.nan)
+        for row, robot in enumerate(robots):
+            own = ego_lags.get(robot, ())
+            rows[row, : len(own)] = own
+        return rows
 
 
 def _rows(
@@ -194,6 +224,7 @@ def _heard(
     place: FloatArray,
     evidence: FloatArray,
     peaks: FloatArray,
+    ego_lags: FloatArray,
     x_m: float,
     y_m: float,
     params: Parameters,
@@ -214,7 +245,19 @@ def _heard(
     low = below.astype(np.intp)
     high = np.minimum(low + 1, evidence.shape[1] - 1)
     significance = (1.0 - fraction) * evidence[near, low] + fraction * evidence[near, high]
+    peak_lags, half_widths = peaks[near, :, 0], peaks[near, :, 1]
     with np.errstate(invalid="ignore"):
-        in_zone = (np.abs(lag[:, np.newaxis] - peaks[near, :, 0]) <= peaks[near, :, 1]).any(axis=1)
-    heard = covering & ((significance >= HEARD_SIGNIFICANCE) | in_zone)
+        own_noise = (
+            np.abs(peak_lags[:, :, np.newaxis] - ego_lags[near, np.newaxis, :])
+            <= params.ego_lag_tolerance_samples
+        ).any(axis=2)
+        peak_lags = np.where(own_noise, np.nan, peak_lags)
+        in_zone = (np.abs(lag[:, np.newaxis] - peak_lags) <= half_widths).any(axis=1)
+    loud = significance >= HEARD_SIGNIFICANCE
+    # A pose of a robot that makes its own noise, and that detected nothing else, was
+    # deafened by it: it could not tell whether a source sounded there, unless it heard
+    # one there anyway.
+    deafened = ~np.isnan(ego_lags[near]).all(axis=1) & np.isnan(peak_lags).all(axis=1)
+    covering &= loud | ~deafened
+    heard = covering & (loud | in_zone)
     return Corroboration(int(heard.sum()), int(covering.sum()), float(significance[covering].sum()))

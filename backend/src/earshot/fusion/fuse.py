@@ -110,7 +110,9 @@ class Looks:
 
     def corroboration(self, x_m: float, y_m: float) -> Corroboration:
         """Of the moment's poses that cover the place, how many heard a source there."""
-        return self.evidence.corroboration(x_m, y_m, self.evidence_count, self.pending_reading)
+        return self.evidence.corroboration(
+            x_m, y_m, self.evidence_count, self.pending_reading, self.ego_lags
+        )
 
 
 @dataclass
@@ -211,7 +213,9 @@ class Fusion:
 
     def corroboration(self, x_m: float, y_m: float) -> Corroboration:
         """Of the poses fused so far that cover the place, how many heard a source there."""
-        return self.pose_evidence.corroboration(x_m, y_m, len(self.pose_evidence))
+        return self.pose_evidence.corroboration(
+            x_m, y_m, len(self.pose_evidence), ego_lags=self.ego_noise.known()
+        )
 
     def add_all(self, measurements: Iterable[Measurement]) -> Rect:
         """Take measurements in order and apply the last pose; returns every changed cell."""
