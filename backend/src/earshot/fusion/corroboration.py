@@ -114,8 +114,10 @@ class PoseEvidence:
         """Per row: the evidence at lags -K … K, then zeros to the widest row's width."""
         self._peaks = np.zeros((0, 1, 2))
         """Per row and peak: its lag and its zone's half width (NaN: no peak)."""
-        self._robots: list[str] = []
-        """Per row: its robot."""
+        self._robot_codes: dict[str, int] = {}
+        """Each robot of the rows, numbered in the order they came."""
+        self._robot_rows = np.zeros(0, dtype=np.intp)
+        """Per row: its robot's number."""
 
     def __len__(self) -> int:
         """How many readings were taken so far."""
@@ -142,11 +144,11 @@ class PoseEvidence:
         self._grow(count)
         place, evidence, peaks = self._place[:count], self._evidence[:count], self._peaks[:count]
         lags = ego_lags or {}
-        ego = self._ego_rows(self._robots[:count], lags)
+        ego = _ego_table(list(self._robot_codes), lags)[self._robot_rows[:count]]
         found = _heard(place, evidence, peaks, ego, x_m, y_m, self.params)
         extra = [r for r in pending if not silent(r, self.params)]
         if extra:
-            ego = self._ego_rows([r.robot for r in extra], lags)
+            ego = _ego_table([r.robot for r in extra], lags)
             more = _heard(*_rows(extra, self.params), ego, x_m, y_m, self.params)
             found = Corroboration(
                 found.heard + more.heard,
@@ -163,18 +165,22 @@ class PoseEvidence:
         self._place = np.concatenate([self._place, place])
         self._evidence = _stack_padded([self._evidence, evidence], fill=0.0)
         self._peaks = _stack_padded([self._peaks, peaks], fill=np.nan)
-        self._robots += [reading.robot for reading in self._taken[self._rows : count]]
+        codes = [
+            self._robot_codes.setdefault(reading.robot, len(self._robot_codes))
+            for reading in self._taken[self._rows : count]
+        ]
+        self._robot_rows = np.concatenate([self._robot_rows, np.array(codes, dtype=np.intp)])
         self._rows = count
 
-    @staticmethod
-    def _ego_rows(robots: Sequence[str], ego_lags: Mapping[str, tuple[float, ...]]) -> FloatArray:
-        """Per row, its robot's ego lags (NaN past them)."""
-        width = max((len(ego_lags.get(robot, ())) for robot in robots), default=0)
-        rows = np.full((len(robots), max(width, 1)), np.nan)
-        for row, robot in enumerate(robots):
-            own = ego_lags.get(robot, ())
-            rows[row, : len(own)] = own
-        return rows
+
+def _ego_table(robots: Sequence[str], ego_lags: Mapping[str, tuple[float, ...]]) -> FloatArray:
+    """Per robot, its ego lags (NaN past them): a row each, in the order given."""
+    width = max((len(ego_lags.get(robot, ())) for robot in robots), default=0)
+    table = np.full((len(robots), max(width, 1)), np.nan)
+    for row, robot in enumerate(robots):
+        own = ego_lags.get(robot, ())
+        table[row, : len(own)] = own
+    return table
 
 
 def _rows(
