@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from earshot.sim.scenario import Scenario, SourceKind, load_scenario
+from earshot.sim.scenario import Scenario, SourceKind, distance_to_segment_m, load_scenario
 
 KINDS: tuple[SourceKind, ...] = ("voice", "knocking", "whistle", "beeper", "broadband")
 WALL_MARGIN_M = 0.5
@@ -173,31 +173,23 @@ def _set_moving(
         "fan_blade_pass_hz": round(float(rng.uniform(200.0, 400.0))),
         "motor_level_dbfs": round(float(rng.uniform(-54.0, -46.0)), 1),
     }
+    xs_m = [source["x_m"] for source in sources]
+    ys_m = [source["y_m"] for source in sources]
     route: list[dict[str, Any]] = []
     drives = 0
     for leg in robot["route"]:
         stop = (leg["stop"]["x_m"], leg["stop"]["y_m"])
+        # Drawn at every leg, driven or not: the next robot's draws stay where they were.
         speed_m_s = round(float(rng.uniform(0.2, 0.4)), 2)
         if route and drives < DRIVES_MAX:
             last = (route[-1]["stop"]["x_m"], route[-1]["stop"]["y_m"])
             near = DRIVE_LENGTH_M[0] <= math.dist(last, stop) <= DRIVE_LENGTH_M[1]
-            if near and all(
-                _segment_distance_m(last, stop, (s["x_m"], s["y_m"])) >= ROBOT_SOURCE_MIN_M
-                for s in sources
-            ):
+            clear = distance_to_segment_m(xs_m, ys_m, last, stop) >= ROBOT_SOURCE_MIN_M
+            if near and clear.all():
                 route.append({"drive": {"waypoints_m": [last, stop], "speed_m_s": speed_m_s}})
                 drives += 1
         route.append(leg)
     robot["route"] = route
-
-
-def _segment_distance_m(
-    start: tuple[float, float], end: tuple[float, float], point: tuple[float, float]
-) -> float:
-    """The distance from `point` to the segment from `start` to `end`, metres."""
-    along = np.subtract(end, start)
-    share = float(np.clip(np.dot(np.subtract(point, start), along) / np.dot(along, along), 0, 1))
-    return math.dist(point, tuple(np.add(start, share * along)))
 
 
 def _within(point: tuple[float, float], sources: list[dict[str, Any]], distance_m: float) -> bool:

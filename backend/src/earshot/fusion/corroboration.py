@@ -253,6 +253,7 @@ def _heard(
     significance = (1.0 - fraction) * evidence[near, low] + fraction * evidence[near, high]
     peak_lags, half_widths = peaks[near, :, 0], peaks[near, :, 1]
     with np.errstate(invalid="ignore"):
+        # The peaks `egonoise.without_lags` would leave out of a look, row by row at once.
         own_noise = (
             np.abs(peak_lags[:, :, np.newaxis] - ego_lags[near, np.newaxis, :])
             <= params.ego_lag_tolerance_samples
