@@ -1,5 +1,7 @@
 import dataclasses
 import math
+import statistics
+from statistics import NormalDist
 
 import numpy as np
 import pytest
@@ -8,6 +10,7 @@ from earshot.dsp.geometry import PairGeometry
 from earshot.dsp.sectors import in_focus
 from earshot.fusion.candidates import Region, explain_away, find_regions
 from earshot.fusion.corroboration import (
+    CERTAIN_DEVIATIONS,
     HEARD_SIGNIFICANCE,
     Corroboration,
     PoseEvidence,
@@ -123,6 +126,45 @@ def test_a_pose_its_robots_own_noise_deafened_covers_only_what_it_heard() -> Non
     assert counts(pending) == (2, 2)
 
 
+def test_a_pose_that_did_not_hear_a_place_counts_by_its_chance_to_have_heard_it() -> None:
+    # Two quiet poses hear the source 10 deviations high (at every lag). Three more cover
+    # it and hold nothing at its lag: as quiet, they were sure to hear it; 10 dB louder
+    # (a robot's motors), they held a tenth of its share, 1 deviation expected, Φ(1 - 3)
+    # likely heard; as quiet but noisier by 2.5 (one window where the others average
+    # several), 4 deviations expected, Φ(4 - 3).
+    poses = [(0.5, 0.5), (5.5, 0.5), (5.5, 5.5), (0.5, 5.5), (3.0, 6.0)]
+    axes = [math.atan2(3 - y, 3 - x) + 1.2 for x, y in poses]
+    hearing = [
+        dataclasses.replace(reading, evidence=np.full(reading.evidence.size, 10.0, np.float32))
+        for reading in (pose_reading(poses[i], axes[i], [], [SOURCE], -40.0) for i in (0, 1))
+    ]
+
+    def missing(energy_dbfs: float, noise_deviation: float) -> list[Measurement]:
+        return [
+            pose_reading(poses[i], axes[i], [], [], energy_dbfs, noise_deviation) for i in (2, 3, 4)
+        ]
+
+    quiet = index_of([*hearing, *missing(-40.0, 1.0)]).corroboration(*SOURCE, count=5)
+    assert (quiet.heard, quiet.covering) == (2, 3 + 2)
+    assert not corroborated(quiet, PARAMS)
+    loud = index_of([*hearing, *missing(-30.0, 1.0)]).corroboration(*SOURCE, count=5)
+    assert loud.heard == 2
+    assert loud.covering == pytest.approx(2 + 3 * NormalDist().cdf(-2.0), rel=1e-9)
+    assert loud.significance_sum == pytest.approx(20.0)  # nothing at its lag: 0 each
+    assert corroborated(loud, PARAMS)  # 2 of 2.07, 9.7 deviations on average
+    noisy = index_of([*hearing, *missing(-40.0, 2.5)]).corroboration(*SOURCE, count=5)
+    assert noisy.covering == pytest.approx(2 + 3 * NormalDist().cdf(1.0), rel=1e-9)
+    assert not corroborated(noisy, PARAMS)
+    # A pose that heard the place counts whole, however loud or noisy it was.
+    louder = [dataclasses.replace(hearing[0], energy_dbfs=-20.0, noise_deviation=2.0)]
+    found = index_of([*louder, hearing[1]]).corroboration(*SOURCE, count=2)
+    assert (found.heard, found.covering) == (2, 2)
+    # Without a pose that heard the place loud enough, every pose counts whole.
+    faint = pose_reading(poses[0], axes[0], [SOURCE], [SOURCE], -40.0, 1.0, height=2.0)
+    alone = index_of([faint, *missing(-30.0, 1.0)]).corroboration(*SOURCE, count=4)
+    assert (alone.heard, alone.covering) == (1, 4)
+
+
 def test_a_peak_whose_zone_holds_the_place_hears_it_though_the_mean_does_not() -> None:
     # A source masked in the mean by a louder one: its evidence is low, but the pose's
     # window detections made it one of the pose's peaks.
@@ -194,8 +236,7 @@ def test_a_snapshot_reads_its_first_readings_and_its_pending_one_only() -> None:
 
 def reference(readings: list[Measurement], x_m: float, y_m: float) -> Corroboration:
     """Reading by reading, with the sensor models' own functions."""
-    heard = covering = 0
-    total = 0.0
+    covering: list[tuple[Measurement, float, bool]] = []
     for r in readings:
         pair = r.pair
         cx, cy = pair.center_m
@@ -205,11 +246,24 @@ def reference(readings: list[Measurement], x_m: float, y_m: float) -> Corroborat
         if not in_focus(pair.angle_from_broadside_rad(lag), PARAMS.focus_half_angle_rad):
             continue
         k = pair.max_integer_lag
-        value = np.interp(lag, np.arange(-k, k + 1), r.evidence) / r.noise_deviation
-        covering += 1
-        total += float(value)
-        heard += bool(value >= HEARD_SIGNIFICANCE or zone_residuals(r, x_m, y_m, PARAMS))
-    return Corroboration(heard, covering, total)
+        value = float(np.interp(lag, np.arange(-k, k + 1), r.evidence) / r.noise_deviation)
+        heard = value >= HEARD_SIGNIFICANCE or bool(zone_residuals(r, x_m, y_m, PARAMS))
+        covering.append((r, value, heard))
+    loud = [(r, value) for r, value, heard in covering if heard and value >= HEARD_SIGNIFICANCE]
+    chance = {}
+    for r, _, heard in covering:
+        chance[id(r)] = 1.0
+        if loud and not heard:
+            height = statistics.median(v * m.noise_deviation for m, v in loud)
+            power = statistics.median(10 ** (m.energy_dbfs / 10) for m, _ in loud)
+            share = min(1.0, power / 10 ** (r.energy_dbfs / 10))
+            margin = height * share / r.noise_deviation - HEARD_SIGNIFICANCE
+            chance[id(r)] = 1.0 if margin >= CERTAIN_DEVIATIONS else NormalDist().cdf(margin)
+    return Corroboration(
+        sum(heard for _, _, heard in covering),
+        sum(chance[id(r)] for r, _, _ in covering),
+        sum(chance[id(r)] * value for r, value, _ in covering),
+    )
 
 
 def test_the_index_counts_as_reading_by_reading_for_mixed_pairs_asked_between_additions() -> None:
@@ -231,7 +285,7 @@ def test_the_index_counts_as_reading_by_reading_for_mixed_pairs_asked_between_ad
                 robot="r1",
                 t_s=float(i),
                 pair=pair,
-                energy_dbfs=-90.0 if i % 7 == 0 else -30.0,
+                energy_dbfs=-90.0 if i % 7 == 0 else float(rng.uniform(-45.0, -25.0)),
                 evidence=evidence,
                 noise_deviation=float(rng.uniform(0.5, 1.5)),
                 peak_lags_samples=peaks,
@@ -249,7 +303,8 @@ def test_the_index_counts_as_reading_by_reading_for_mixed_pairs_asked_between_ad
         assert len(index) == len(kept)
         for x, y in places:
             found, expected = index.corroboration(x, y, count=len(index)), reference(kept, x, y)
-            assert counts(found) == counts(expected)
+            assert found.heard == expected.heard
+            assert found.covering == pytest.approx(expected.covering, abs=1e-9)
             assert found.significance_sum == pytest.approx(expected.significance_sum, abs=1e-4)
 
 

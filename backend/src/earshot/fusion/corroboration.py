@@ -20,6 +20,13 @@ source there when its evidence at the place's lag stands
 place (a source masked in the mean by a louder one is still among its peaks, see
 `measurement.pose_reading`).
 
+A pose that did not hear a place counts as likely as it was to hear there what the
+poses that did heard (`detection_probability`): a pose loud with its robot's motors,
+or one of a single window where the others are means of many, could not have heard a
+source that the quiet poses heard at a few deviations, and its silence there says
+little (in the 100 rooms with noisy robots, 42 sources found in 84 candidates,
+against 34 in 74 while every such pose counted whole).
+
 A count weighs a pose that heard a place at 3 deviations as one that heard it at 30.
 The covering poses' mean evidence at the place's lag weighs them by how loud it was
 there: a source is loud at every pose that covers it, while where echoes' bearings
@@ -35,6 +42,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+import scipy.special
 
 from earshot.dsp.geometry import elevation_factor
 from earshot.fusion.measurement import Measurement
@@ -42,6 +50,13 @@ from earshot.fusion.sensor_models import silent, zone_half_width_samples
 from earshot.params import Parameters
 
 FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+CERTAIN_DEVIATIONS = 5.0
+"""A pose expected this many noise deviations above `HEARD_SIGNIFICANCE` is sure to hear.
+
+Its chance to miss is then below 3·10⁻⁷ (Φ(-5)); taking it as nought keeps the counts
+of poses sure to hear whole, so that a share such as 4 of 5 stands where it is."""
 
 HEARD_SIGNIFICANCE = 3.0
 """Evidence this many noise deviations high at a place's lag says the pose heard it.
@@ -53,14 +68,15 @@ as a peak of its own (`peak_significance_min`), mostly does."""
 
 @dataclass(frozen=True)
 class Corroboration:
-    """How many poses cover a place (`covering`), how many of them heard a source there.
+    """How many poses heard a source at a place, of how many that cover it (`covering`).
 
-    And `significance_sum`, the covering poses' evidence at the place's lag summed, in
-    noise deviations.
+    A covering pose that did not hear the place counts in `covering` by its chance to
+    have heard it (`detection_probability`), and so in `significance_sum`, the covering
+    poses' evidence at the place's lag summed, in noise deviations.
     """
 
     heard: int
-    covering: int
+    covering: float
     significance_sum: float
 
     @property
@@ -107,9 +123,10 @@ class PoseEvidence:
         self._taken: list[Measurement] = []
         self._rows = 0
         """How many of `_taken` the arrays hold."""
-        self._place = np.zeros((0, 5))
-        """Per row: the pair's centre x and y, its axis, its maximum lag K (samples), and
-        the L of the integer lags -L … L its evidence is given at."""
+        self._place = np.zeros((0, 7))
+        """Per row: the pair's centre x and y, its axis, its maximum lag K (samples), the
+        L of the integer lags -L … L its evidence is given at, the band's power (the
+        energy as a power ratio to full scale) and the evidence's noise deviation."""
         self._evidence = np.zeros((0, 1))
         """Per row: the evidence at lags -K … K, then zeros to the widest row's width."""
         self._peaks = np.zeros((0, 1, 2))
@@ -189,19 +206,24 @@ def _rows(
     """The arrays' rows (see `PoseEvidence`) of these readings."""
     place = np.array(
         [
-            (*r.pair.center_m, r.pair.axis_rad, r.pair.max_lag_samples, r.pair.max_integer_lag)
+            (
+                *r.pair.center_m,
+                r.pair.axis_rad,
+                r.pair.max_lag_samples,
+                r.pair.max_integer_lag,
+                10.0 ** (r.energy_dbfs / 10.0),
+                max(r.noise_deviation, 1e-12),
+            )
             for r in readings
         ],
         dtype=np.float64,
-    ).reshape(-1, 5)
+    ).reshape(-1, 7)
     width = max((r.evidence.size for r in readings), default=1)
     evidence = np.zeros((len(readings), width))
     most_peaks = max((len(r.peak_lags_samples) for r in readings), default=1)
     peaks = np.full((len(readings), max(most_peaks, 1), 2), np.nan)
     for row, reading in enumerate(readings):
-        evidence[row, : reading.evidence.size] = reading.evidence / max(
-            reading.noise_deviation, 1e-12
-        )
+        evidence[row, : reading.evidence.size] = reading.evidence / place[row, 6]
         zones = [
             (lag, zone_half_width_samples(reading.pair, lag, params))
             for lag in reading.peak_lags_samples
@@ -239,7 +261,7 @@ def _heard(
     # Most poses of a long mission lie beyond D of any one place: the rest is theirs only.
     ranges_m = np.hypot(x_m - place[:, 0], y_m - place[:, 1])
     near = np.flatnonzero(ranges_m <= params.reliable_range_m)
-    cx, cy, axis, k, max_integer_lag = place[near].T
+    cx, cy, axis, k, max_integer_lag, power, deviation = place[near].T
     level_lag = k * np.cos(np.arctan2(y_m - cy, x_m - cx) - axis)
     covering = np.abs(level_lag) <= k * math.sin(params.focus_half_angle_rad)
     # The lag a source there makes, off the pairs' height: what each pose heard it at.
@@ -267,4 +289,35 @@ def _heard(
     deafened = ~np.isnan(ego_lags[near]).all(axis=1) & np.isnan(peak_lags).all(axis=1)
     covering &= loud | ~deafened
     heard = covering & (loud | in_zone)
-    return Corroboration(int(heard.sum()), int(covering.sum()), float(significance[covering].sum()))
+    weight = np.where(
+        heard, 1.0, detection_probability(significance, deviation, power, heard & loud)
+    )[covering]
+    return Corroboration(
+        int(heard.sum()), float(weight.sum()), float((weight * significance[covering]).sum())
+    )
+
+
+def detection_probability(
+    significance: FloatArray, deviation: FloatArray, power: FloatArray, reference: BoolArray
+) -> FloatArray:
+    """Per pose, its chance to hear at a place what the `reference` poses heard there.
+
+    `significance` is each pose's evidence at the place's lag in noise deviations,
+    `deviation` its evidence's noise deviation and `power` its band's. The reference
+    poses' median evidence at the lag (`significance` times `deviation`: the
+    correlation's own height, which averaging windows leaves where it is) is what a
+    pose as loud as their median power would hold there; a louder pose holds less of
+    it in proportion (at a low signal-to-noise ratio the normalised correlation of a
+    source is its share of the band's power), a quieter one no more (a source's
+    share saturates). Each pose's chance is that its expected evidence, give or take
+    its noise (one deviation, Gaussian), stands `HEARD_SIGNIFICANCE` high. With no
+    reference pose there is no telling: every chance is one.
+    """
+    if not reference.any():
+        return np.ones(significance.shape)
+    height = float(np.median(significance[reference] * deviation[reference]))
+    reference_power = float(np.median(power[reference]))
+    expected = height * np.minimum(1.0, reference_power / power) / deviation
+    margin = expected - HEARD_SIGNIFICANCE
+    chance: FloatArray = np.where(margin >= CERTAIN_DEVIATIONS, 1.0, scipy.special.ndtr(margin))
+    return chance
