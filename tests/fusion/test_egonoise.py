@@ -197,6 +197,21 @@ def test_poses_in_line_with_a_place_do_not_place_it() -> None:
     assert explained_by_one_place(beside, 1.0, 5.0)
 
 
+def test_a_drive_from_a_stop_does_not_place_its_noise_at_the_stop() -> None:
+    # The robot stood at (0.5, 2) facing 20° off the drive, then drove along x (its pair
+    # 3 cm off its centre line): its motors, behind the pair, are heard at the broadside
+    # from the stop and from every pose of the drive. The stop's front-back line and the
+    # drive's cross 9 cm behind the stop, where the robot stood: no place of the world.
+    stop = pair_at(0.5, 2.0, math.radians(20.0))
+    drive = [pair_at(0.6 + 0.1 * i, 2.03, 0.0) for i in range(12)]
+    motors = [(pair, 0.0) for pair in [stop, *drive]]
+    assert not explained_by_one_place(motors, 2.0, 5.0)
+    # A source 0.6 m behind the stop, on its line and the drive's: a place, heard so.
+    behind = (0.5 - 0.6 * math.cos(math.radians(20.0)), 2.0 - 0.6 * math.sin(math.radians(20.0)))
+    heard = [(pair, lag_of(pair, behind)) for pair in [stop, *drive]]
+    assert explained_by_one_place(heard, 2.0, 5.0)
+
+
 def test_bearings_heard_before_the_fan_was_known_explain_nothing_once_it_is() -> None:
     params = Parameters()
     fusion = Fusion(GRID, params)

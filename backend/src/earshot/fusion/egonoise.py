@@ -39,6 +39,17 @@ error, and in rooms the floor's and ceiling's images pull them by 0.5 to 1.5 sam
 tolerance alone, a voice kept at one relative bearing was taken for the robot's noise
 (an ego-noise tier's voice lost in 8 of 12 held-out draws, 4 with this factor)."""
 
+NEAREST_PLACE_M = 0.5
+"""A place explains a pose's lag only this far from the pair or farther.
+
+Nearer, the place is the robot's own body (a rescue robot is 0.3 to 0.7 m across, its
+pair on it), where no source of the world sounds. Two poses' bearings cross at either
+one's own centre when the robot left from there: a drive's first stop and the drive's
+poses, its motors behind the pair all along, met beside the stop, and the motors' lag
+was left among the drive's bearings until the next stop (in 100 rooms with noisy
+robots listening on drives, 43 sources found in 87 candidates, against 42 in 84;
+0.3 m and 1 m found the same)."""
+
 FloatArray = npt.NDArray[np.float64]
 
 
@@ -236,6 +247,8 @@ def explained_by_one_place(
 ) -> bool:
     """Whether one point within `range_m` of every pose gives each pose its lag.
 
+    The point lies `NEAREST_PLACE_M` from every pose or farther.
+
     The poses are their pairs, placed in the map frame. The candidates are the
     crossings of the poses' bearings, two by two (each lag is a pair of mirrored rays);
     a point explains a pose when the lag a source there would make is within
@@ -259,7 +272,12 @@ def explained_by_one_place(
     dx = points[:, np.newaxis, 0] - centers[np.newaxis, :, 0]
     dy = points[:, np.newaxis, 1] - centers[np.newaxis, :, 1]
     predicted = k * np.cos(np.arctan2(dy, dx) - axes)
-    fits = (np.abs(predicted - lags) <= tolerance_samples) & (np.hypot(dx, dy) <= range_m)
+    ranges_m = np.hypot(dx, dy)
+    fits = (
+        (np.abs(predicted - lags) <= tolerance_samples)
+        & (ranges_m <= range_m)
+        & (ranges_m >= NEAREST_PLACE_M)
+    )
     if not fits.all(axis=1).any():
         return False
     # Poses that one direction of the map frame explains as well (a place too far to
