@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from earshot.dsp.geometry import PairGeometry
-from earshot.fusion.fuse import Fusion
+from earshot.fusion.fuse import NEW_LOOK_M, NEW_LOOK_TURN_RAD, Fusion, look_weight
 from earshot.fusion.grid import NO_SECTOR, GridGeometry
 from earshot.fusion.measurement import Measurement
 from earshot.params import Parameters
@@ -153,6 +153,47 @@ def test_log_odds_counts_one_pose_as_one_look() -> None:
         math.log(0.7 / 0.3) * 2.0 / far, rel=0.05
     )  # the range bin's centre, not the cell's exact range
     assert value_at(once, 2.0, -1.0) == pytest.approx(math.log(0.4 / 0.6), rel=1e-5)
+
+
+def test_a_pose_weighs_as_much_of_a_new_look_as_it_moved_or_turned() -> None:
+    def pair(x: float, axis_rad: float) -> PairGeometry:
+        return PairGeometry(0.2, axis_rad, (x, 1.0), 48000.0, 343.0)
+
+    assert look_weight(pair(0.0, 0.3), pair(0.0, 0.3)) == 0.0
+    assert look_weight(pair(0.0, 0.3), pair(NEW_LOOK_M / 2, 0.3)) == pytest.approx(0.5)
+    assert look_weight(pair(0.0, 0.3), pair(NEW_LOOK_M, 0.3)) == 1.0
+    assert look_weight(pair(0.0, 0.3), pair(3.0, 0.3)) == 1.0
+    half_turn = pair(0.0, 0.3 - NEW_LOOK_TURN_RAD / 2)
+    assert look_weight(pair(0.0, 0.3), half_turn) == pytest.approx(0.5)
+    # Across ±π the turn is the short way round; the larger of moving and turning counts.
+    across = look_weight(pair(0.0, math.pi - 0.01), pair(0.0, -math.pi + 0.01))
+    assert across == pytest.approx(0.02 / NEW_LOOK_TURN_RAD)
+    both = look_weight(pair(0.0, 0.0), pair(NEW_LOOK_M / 4, NEW_LOOK_TURN_RAD / 2))
+    assert both == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("model", ["log-odds", "soft"])
+def test_a_drives_windows_a_few_centimetres_apart_are_not_each_a_whole_look(model: str) -> None:
+    # Ten silent poses 3 cm apart facing one way: the first is a whole look, each of the
+    # others a tenth of one, so a place they all cover loses 1.9 misses, not 10.
+    params = Parameters(sensor_model=model, reliable_range_m=3.0)
+    drive = [reading(0.03 * i, 0.0, 0.0, None, energy_dbfs=-90.0, t_s=i) for i in range(10)]
+    miss = math.log(0.4 / 0.6)
+    assert value_at(fused(drive, params), 1.5, 0.5) == pytest.approx(1.9 * miss, rel=1e-5)
+    # Spread 0.3 m apart, or turning 5° from pose to pose where it stands, each is a look.
+    spread = [reading(0.3 * i, 0.0, 0.0, None, energy_dbfs=-90.0, t_s=i) for i in range(10)]
+    turning = [
+        reading(0.0, 0.0, math.radians(5.0 * i), None, energy_dbfs=-90.0, t_s=i) for i in range(10)
+    ]
+    floor = math.log(0.12 / 0.88)
+    assert value_at(fused(spread, params), 3.0, 0.5) == pytest.approx(floor, rel=1e-5)
+    assert value_at(fused(turning, params), 1.0, 0.5) == pytest.approx(floor, rel=1e-5)
+    # Another robot's pose there is a look of its own.
+    other = [reading(0.0, 0.0, 0.0, None, -90.0, robot=f"r{i}", t_s=i) for i in range(2)]
+    assert value_at(fused(other, params), 1.5, 0.5) == pytest.approx(2 * miss, rel=1e-5)
+    # The paper's model is the paper's: every pose a whole look.
+    paper = fused(drive)
+    assert value_at(paper, 1.5, 0.5) == pytest.approx(max(-10 * PAPER.delta, PAPER.value_min))
 
 
 def test_soft_model_follows_the_evidence_at_each_lag() -> None:

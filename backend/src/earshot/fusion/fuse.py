@@ -8,8 +8,12 @@ exactly where reading-by-reading updates would have left it. Models that count a
 as one look (`SensorModel.pose_mean`) apply the change of the pose's one reading
 (`measurement.pose_reading`) instead, looking past the lags the robot's own noise holds
 (`egonoise.EgoNoiseTracker`).
-The touch count grows by one per pose (readings from one place are one look, not
-independent evidence), and the true-triangulation flag compares world sector IDs
+A pose a few centimetres from its robot's last, facing as it did (a listening drive's
+next window), hears the places around as the last did, the room's echoes from the same
+bearings: for pose models its change weighs as much of a new look as it moved or
+turned (`look_weight`), so that 20 windows of a drive are not 20 looks against a source
+that three stops heard. The touch count grows by one per pose (readings from one place
+are one look, not independent evidence), and the true-triangulation flag compares world sector IDs
 across poses, as the paper's does (with a gap of `triangulation_sector_gap` sectors: 1
 is the paper's rule; 2, the default, keeps neighbouring sectors of nearly the same
 bearing from counting as two looks).
@@ -24,6 +28,7 @@ thread.
 from __future__ import annotations
 
 import functools
+import math
 import queue
 import threading
 from collections.abc import Callable, Iterable, Iterator
@@ -33,6 +38,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import numpy.typing as npt
 
+from earshot.angles import wrap_angle_rad
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.corroboration import Corroboration, PoseEvidence
 from earshot.fusion.egonoise import EgoFinding, EgoNoiseTracker, without_lags
@@ -44,6 +50,19 @@ from earshot.fusion.sensor_models import SENSOR_MODELS, Change
 from earshot.params import Parameters
 
 GroupKey = tuple[str, int, int, int, float, float, float]
+
+NEW_LOOK_M = 0.3
+"""A pose this far from its robot's last is a new look (`look_weight`).
+
+A place 3 m away (the middle of the reliable range's 1-5 m) changes bearing by 0.1 rad
+as the pair moves 0.3 m, about the default world sector's 7.5°. In 100 rooms with
+noisy robots listening on drives (one window a pose, 7-10 cm apart), 45 sources found
+in 80 candidates against 43 in 87 with every pose a whole look (1 m: 44 in 79)."""
+
+NEW_LOOK_TURN_RAD = math.radians(3.75)
+"""A pose turned this far from its robot's last is a new look (`look_weight`).
+
+Its mirrored bearings turn by twice as much, a default world sector (7.5°)."""
 
 _NO_VALUES = np.zeros(0, dtype=np.float32)
 _NO_FLAGS = np.zeros(0, dtype=np.uint8)
@@ -69,6 +88,8 @@ class _PoseGroup:
     """Made at the second reading: one reading's bounds are the model's own."""
     high: npt.NDArray[np.float32] = field(default_factory=lambda: _NO_VALUES)
     pending: list[Measurement] = field(default_factory=list)
+    weight: float = 1.0
+    """How much of a new look the pose is (`look_weight`); pose models weigh its change by it."""
 
     def composed_so_far(self) -> _PoseGroup:
         """A copy of the pose in progress, to compose more into without changing this one."""
@@ -145,6 +166,8 @@ class Fusion:
         self.pose_evidence = PoseEvidence(params)
         """Every pose reading (for pose models), to corroborate candidates with."""
         self._applier: _PoseApplier | None = None
+        self._last_pairs: dict[str, PairGeometry] = {}
+        """Each robot's last pose's pair, to weigh its next pose as a look."""
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
@@ -188,6 +211,9 @@ class Fusion:
         change = self.model.change(measurement, group.table, self.params)
         if change is None:
             return None
+        if group.weight < 1.0:
+            weighed = change.delta * np.float32(group.weight) + np.float32(0.0)  # no -0
+            change = replace(change, delta=weighed)
         if group.readings == 0:
             # The pose's total, 0 + delta, is the first reading's delta (a change holds no -0).
             group.total, group.flags = change.delta, change.flags
@@ -348,6 +374,11 @@ class Fusion:
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
         _, row, col, steps, *_ = key
+        last = self._last_pairs.get(measurement.robot)
+        self._last_pairs[measurement.robot] = measurement.pair
+        weight = 1.0
+        if self.model.pose_mean and last is not None:
+            weight = look_weight(last, measurement.pair)
         return _PoseGroup(
             key=key,
             robot=measurement.robot,
@@ -356,7 +387,20 @@ class Fusion:
                 (row, col), steps, table, self.layers.geometry, self.params.reliable_range_m
             ),
             table=table,
+            weight=weight,
         )
+
+
+def look_weight(last: PairGeometry, pair: PairGeometry) -> float:
+    """How much of a new look a pose of `pair` is after its robot's last pose, of `last`.
+
+    As far as the pair moved over `NEW_LOOK_M`, or turned over `NEW_LOOK_TURN_RAD`,
+    whichever is more, up to 1: a pose where the last stood, facing as it did, hears
+    what it heard.
+    """
+    moved_m = math.dist(last.center_m, pair.center_m)
+    turned_rad = abs(float(wrap_angle_rad(pair.axis_rad - last.axis_rad)))
+    return min(1.0, max(moved_m / NEW_LOOK_M, turned_rad / NEW_LOOK_TURN_RAD))
 
 
 APPLIER_QUEUE_POSES = 4
