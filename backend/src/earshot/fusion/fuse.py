@@ -38,7 +38,6 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import numpy.typing as npt
 
-from earshot.angles import wrap_angle_rad
 from earshot.dsp.geometry import PairGeometry
 from earshot.fusion.corroboration import Corroboration, PoseEvidence
 from earshot.fusion.egonoise import EgoFinding, EgoNoiseTracker, without_lags
@@ -399,7 +398,7 @@ def look_weight(last: PairGeometry, pair: PairGeometry) -> float:
     what it heard.
     """
     moved_m = math.dist(last.center_m, pair.center_m)
-    turned_rad = abs(float(wrap_angle_rad(pair.axis_rad - last.axis_rad)))
+    turned_rad = abs(math.remainder(pair.axis_rad - last.axis_rad, math.tau))
     return min(1.0, max(moved_m / NEW_LOOK_M, turned_rad / NEW_LOOK_TURN_RAD))
 
 
