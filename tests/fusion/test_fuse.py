@@ -188,9 +188,16 @@ def test_a_drives_windows_a_few_centimetres_apart_are_not_each_a_whole_look(mode
     floor = math.log(0.12 / 0.88)
     assert value_at(fused(spread, params), 3.0, 0.5) == pytest.approx(floor, rel=1e-5)
     assert value_at(fused(turning, params), 1.0, 0.5) == pytest.approx(floor, rel=1e-5)
-    # Another robot's pose there is a look of its own.
+    # Another robot's pose there is a look of its own; a pose whose readings another
+    # robot's split keeps its weight in each part (each part a pose, as before).
     other = [reading(0.0, 0.0, 0.0, None, -90.0, robot=f"r{i}", t_s=i) for i in range(2)]
     assert value_at(fused(other, params), 1.5, 0.5) == pytest.approx(2 * miss, rel=1e-5)
+    split = [reading(0.0, 0.0, 0.0, None, -90.0, robot=f"r{i % 2}", t_s=i) for i in range(4)]
+    assert value_at(fused(split, params), 1.5, 0.5) == pytest.approx(4 * miss, rel=1e-5)
+    # A drive's poses weigh its length over NEW_LOOK_M after the first, however split.
+    another = reading(0.0, 0.0, 0.0, None, -90.0, robot="r2")
+    split_drive = [*drive[:2], another, drive[1], *drive[2:]]
+    assert value_at(fused(split_drive, params), 1.5, 0.5) == pytest.approx(2.9 * miss, rel=1e-5)
     # The paper's model is the paper's: every pose a whole look.
     paper = fused(drive)
     assert value_at(paper, 1.5, 0.5) == pytest.approx(max(-10 * PAPER.delta, PAPER.value_min))

@@ -53,7 +53,7 @@ GroupKey = tuple[str, int, int, int, float, float, float]
 NEW_LOOK_M = 0.3
 """A pose this far from its robot's last is a new look (`look_weight`).
 
-A place 3 m away (the middle of the reliable range's 1-5 m) changes bearing by 0.1 rad
+A place 3 m away (within the default reliable range, 5 m) changes bearing by 0.1 rad
 as the pair moves 0.3 m, about the default world sector's 7.5°. In 100 rooms with
 noisy robots listening on drives (one window a pose, 7-10 cm apart), 45 sources found
 in 80 candidates against 43 in 87 with every pose a whole look (1 m: 44 in 79)."""
@@ -165,8 +165,8 @@ class Fusion:
         self.pose_evidence = PoseEvidence(params)
         """Every pose reading (for pose models), to corroborate candidates with."""
         self._applier: _PoseApplier | None = None
-        self._last_pairs: dict[str, PairGeometry] = {}
-        """Each robot's last pose's pair, to weigh its next pose as a look."""
+        self._last_poses: dict[str, tuple[PairGeometry, float]] = {}
+        """Each robot's last pose's pair and weight (`look_weight`), to weigh its next."""
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
@@ -373,11 +373,14 @@ class Fusion:
 
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
         _, row, col, steps, *_ = key
-        last = self._last_pairs.get(measurement.robot)
-        self._last_pairs[measurement.robot] = measurement.pair
         weight = 1.0
-        if self.model.pose_mean and last is not None:
-            weight = look_weight(last, measurement.pair)
+        last = self._last_poses.get(measurement.robot)
+        if last is not None and last[0] == measurement.pair:
+            # The robot's last pose again, its readings split by another robot's.
+            weight = last[1]
+        elif last is not None and self.model.pose_mean:
+            weight = look_weight(last[0], measurement.pair)
+        self._last_poses[measurement.robot] = (measurement.pair, weight)
         return _PoseGroup(
             key=key,
             robot=measurement.robot,
@@ -395,7 +398,9 @@ def look_weight(last: PairGeometry, pair: PairGeometry) -> float:
 
     As far as the pair moved over `NEW_LOOK_M`, or turned over `NEW_LOOK_TURN_RAD`,
     whichever is more, up to 1: a pose where the last stood, facing as it did, hears
-    what it heard.
+    what it heard. A straight drive's poses so weigh its length over `NEW_LOOK_M`,
+    however many windows it holds. (A pose whose readings another robot's split, the
+    same pair again, keeps its weight in each part: see `Fusion._open_group`.)
     """
     moved_m = math.dist(last.center_m, pair.center_m)
     turned_rad = abs(math.remainder(pair.axis_rad - last.axis_rad, math.tau))
