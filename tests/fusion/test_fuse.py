@@ -174,8 +174,9 @@ def test_a_pose_weighs_as_much_of_a_new_look_as_it_moved_or_turned() -> None:
 
 @pytest.mark.parametrize("model", ["log-odds", "soft"])
 def test_a_drives_windows_a_few_centimetres_apart_are_not_each_a_whole_look(model: str) -> None:
-    # Ten silent poses 3 cm apart facing one way: the first is a whole look, each of the
-    # others a tenth of one, so a place they all cover loses 1.9 misses, not 10.
+    # Ten silent poses 3 cm apart facing one way: the first is a whole look, the others
+    # together 0.9 of one (their path over NEW_LOOK_M, whichever of them share a grid
+    # pose), so a place they all cover loses 1.9 misses, not 10.
     params = Parameters(sensor_model=model, reliable_range_m=3.0)
     drive = [reading(0.03 * i, 0.0, 0.0, None, energy_dbfs=-90.0, t_s=i) for i in range(10)]
     miss = math.log(0.4 / 0.6)

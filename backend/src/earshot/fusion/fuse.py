@@ -13,10 +13,10 @@ next window), hears the places around as the last did, the room's echoes from th
 bearings: for pose models its change weighs as much of a new look as it moved or
 turned (`look_weight`), so that 20 windows of a drive are not 20 looks against a source
 that three stops heard. The touch count grows by one per pose (readings from one place
-are one look, not independent evidence), and the true-triangulation flag compares world sector IDs
-across poses, as the paper's does (with a gap of `triangulation_sector_gap` sectors: 1
-is the paper's rule; 2, the default, keeps neighbouring sectors of nearly the same
-bearing from counting as two looks).
+are one look, not independent evidence), and the true-triangulation flag compares
+world sector IDs across poses, as the paper's does (with a gap of
+`triangulation_sector_gap` sectors: 1 is the paper's rule; 2, the default, keeps
+neighbouring sectors of nearly the same bearing from counting as two looks).
 
 Within `Fusion.pipelined` (as `add_all` does), a pose's change is applied to the cells by
 a thread of its own while the next pose is composed: the compiled kernel runs without
@@ -55,7 +55,7 @@ NEW_LOOK_M = 0.3
 
 A place 3 m away (within the default reliable range, 5 m) changes bearing by 0.1 rad
 as the pair moves 0.3 m, about the default world sector's 7.5°. In 100 rooms with
-noisy robots listening on drives (one window a pose, 7-10 cm apart), 45 sources found
+noisy robots listening on drives (a window every 0.25 s, 5-10 cm apart), 45 sources found
 in 80 candidates against 43 in 87 with every pose a whole look (1 m: 44 in 79)."""
 
 NEW_LOOK_TURN_RAD = math.radians(3.75)
@@ -166,7 +166,8 @@ class Fusion:
         """Every pose reading (for pose models), to corroborate candidates with."""
         self._applier: _PoseApplier | None = None
         self._last_poses: dict[str, tuple[PairGeometry, float]] = {}
-        """Each robot's last pose's pair and weight (`look_weight`), to weigh its next."""
+        """Each robot's last pose's pair and weight (`look_weight`), to weigh its next
+        (pose models only: the paper's weighs every pose whole)."""
 
     def add(self, measurement: Measurement) -> Rect:
         """Take one measurement; returns the cells changed by the pose it closed, if any."""
@@ -374,13 +375,13 @@ class Fusion:
     def _open_group(self, key: GroupKey, measurement: Measurement, table: LagTable) -> _PoseGroup:
         _, row, col, steps, *_ = key
         weight = 1.0
-        last = self._last_poses.get(measurement.robot)
-        if last is not None and last[0] == measurement.pair:
-            # The robot's last pose again, its readings split by another robot's.
-            weight = last[1]
-        elif last is not None and self.model.pose_mean:
-            weight = look_weight(last[0], measurement.pair)
-        self._last_poses[measurement.robot] = (measurement.pair, weight)
+        if self.model.pose_mean:
+            last = self._last_poses.get(measurement.robot)
+            if last is not None and last[0] == measurement.pair:
+                weight = last[1]  # the robot's last pose again, split by another robot's
+            elif last is not None:
+                weight = look_weight(last[0], measurement.pair)
+            self._last_poses[measurement.robot] = (measurement.pair, weight)
         return _PoseGroup(
             key=key,
             robot=measurement.robot,
